@@ -713,6 +713,10 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
     initial.push_back(*global_initial[kf]);
   }
   BundleProblem global(initial);
+  result.global_initial_poses = initial;
+  for (const int kf : problem_to_kf) {
+    result.global_problem_frames.push_back(keyframes[kf].id);
+  }
   auto add_global_sparse = [&](const SparseCorrespondence& s) {
     const int pi = kf_to_problem[s.frame_i], pj = kf_to_problem[s.frame_j];
     if (pi < 0 || pj < 0) return;

@@ -119,6 +119,11 @@ struct BundlingResult {
   BundlingTimes times;
   // The global problem over the keyframes as last solved (poses optimised).
   BundleProblem global_problem;
+  // Its poses before the first global solve (the chained keyframe poses), and
+  // the sequence frame index of each of its poses: `bundlekit compare`
+  // re-solves it from this start and evaluates the keyframes against GT.
+  std::vector<Pose3d> global_initial_poses;
+  std::vector<int> global_problem_frames;
   int num_invalid_frames = 0;
 };
 
