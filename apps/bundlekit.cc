@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   bundle::AddNistCommand(&app, &exit_code);
   bundle::AddMatchCommand(&app, &exit_code);
   bundle::AddTrackCommand(&app, &exit_code);
+  bundle::AddSolveCommand(&app, &exit_code);
+  bundle::AddCompareCommand(&app, &exit_code);
 
   if (argc < 2) {
     std::cerr << app.help();

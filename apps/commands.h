@@ -21,6 +21,8 @@ void AddSynthCommand(CLI::App* app, int* exit_code);
 void AddNistCommand(CLI::App* app, int* exit_code);
 void AddTrackCommand(CLI::App* app, int* exit_code);
 void AddMatchCommand(CLI::App* app, int* exit_code);
+void AddSolveCommand(CLI::App* app, int* exit_code);
+void AddCompareCommand(CLI::App* app, int* exit_code);
 
 // Prints "bundlekit <command>: <status message>" to stderr and returns the
 // exit code for it.

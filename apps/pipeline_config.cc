@@ -36,23 +36,8 @@ Status ReadTerms(const ConfigSection& s, BundleTermOptions* terms) {
   return s.Get("dense_pixel_stride", &terms->dense_pixel_stride);
 }
 
-Status ReadSolver(const ConfigSection& s, SolverOptions* solver) {
-  const ConfigSection section = s.Section("solver");
-  for (const std::string& key : SolverOptionKeys()) {
-    if (!section.Has(key)) continue;
-    std::string value;
-    BUNDLE_RETURN_IF_ERROR(section.Get(key, &value));
-    const Status status = SetSolverOption(key, value, solver);
-    if (!status.ok()) {
-      return InvalidArgument(s.prefix() + "." + status.message() + " (" +
-                             s.config()->Origin(section.Key(key)) + ")");
-    }
-  }
-  return Status::Ok();
-}
-
 Status ReadLevel(const ConfigSection& s, LevelOptions* level) {
-  BUNDLE_RETURN_IF_ERROR(ReadSolver(s, &level->solver));
+  BUNDLE_RETURN_IF_ERROR(ReadSolverSection(s, &level->solver));
   BUNDLE_RETURN_IF_ERROR(ReadTerms(s, &level->terms));
   BUNDLE_RETURN_IF_ERROR(
       s.Get("depth_weight_schedule", &level->depth_weight_schedule));
@@ -78,6 +63,22 @@ Status ReadNamed(const ConfigSection& s, const std::string& key, Enum* value,
 }
 
 }  // namespace
+
+Status ReadSolverSection(const ConfigSection& s, SolverOptions* solver) {
+  const ConfigSection section = s.Section("solver");
+  for (const std::string& key : SolverOptionKeys()) {
+    if (!section.Has(key)) continue;
+    std::string value;
+    BUNDLE_RETURN_IF_ERROR(section.Get(key, &value));
+    const Status status = SetSolverOption(key, value, solver);
+    if (!status.ok()) {
+      return InvalidArgument((s.prefix().empty() ? "" : s.prefix() + ".") +
+                             status.message() + " (" +
+                             s.config()->Origin(section.Key(key)) + ")");
+    }
+  }
+  return Status::Ok();
+}
 
 PipelineOptions::PipelineOptions() {
   synth.num_frames = 60;
@@ -113,7 +114,7 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(ReadLevel(config->Section("global"), &b.global));
   const ConfigSection refine = config->Section("refine");
   BUNDLE_RETURN_IF_ERROR(refine.Get("enabled", &b.refine.enabled));
-  BUNDLE_RETURN_IF_ERROR(ReadSolver(refine, &b.refine.solver));
+  BUNDLE_RETURN_IF_ERROR(ReadSolverSection(refine, &b.refine.solver));
   BUNDLE_RETURN_IF_ERROR(ReadTerms(refine, &b.refine.terms));
   BUNDLE_RETURN_IF_ERROR(
       refine.Get("max_neighbor_offset", &b.refine.max_neighbor_offset));

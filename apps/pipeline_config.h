@@ -14,6 +14,7 @@
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/tsdf/tsdf_volume.h"
 #include "libbundle/util/status.h"
+#include "solvers/solver_options.h"
 
 namespace bundle {
 
@@ -35,6 +36,11 @@ struct PipelineOptions {
 // errors name key and origin; unknown keys are left for CheckAllConsumed.
 // The front-end sections go through apps/front_end_config.h.
 Status ReadPipelineOptions(Config* config, PipelineOptions* options);
+
+// Reads every SetSolverOption key present under `section`.solver (e.g.
+// "global.solver.type"; the root section reads "solver.type"). Bad values
+// give InvalidArgument naming the key, the allowed values and the origin.
+Status ReadSolverSection(const ConfigSection& section, SolverOptions* solver);
 
 }  // namespace bundle
 

@@ -1,0 +1,115 @@
+#include "apps/solver_config.h"
+
+#include <filesystem>
+
+#include "apps/pipeline_config.h"
+#include "libbundle/io/config.h"
+#include "libbundle/io/embedded_configs.h"
+#include "libbundle/util/string_util.h"
+#include "libbundle/util/validation.h"
+
+namespace bundle {
+
+bool SolverConfig::Validate(std::string* error) const {
+  if (!(cost_tolerance >= 0.0)) {
+    return ValidationError(error, "compare.cost_tolerance", cost_tolerance,
+                           "must be >= 0");
+  }
+  return solver.Validate(error);
+}
+
+StatusOr<SolverConfig> LoadSolverConfig(
+    const std::string& path, const std::vector<std::string>& overrides) {
+  SolverConfig result;
+  Config config;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) {
+    BUNDLE_RETURN_IF_ERROR(config.AddFile(path));
+    result.source = path;
+  } else {
+    const std::string embedded =
+        StartsWith(path, "configs/") ? path.substr(8) : path;
+    if (FindEmbeddedConfig(embedded) == nullptr) {
+      std::string known;
+      for (const std::string& name : ListEmbeddedConfigs("solvers")) {
+        known += " " + name;
+      }
+      return NotFound(path +
+                      ": no such file, and no embedded config of that "
+                      "name; embedded solver configs:" +
+                      known);
+    }
+    BUNDLE_RETURN_IF_ERROR(config.AddEmbedded(embedded));
+    result.source = embedded + " (embedded)";
+  }
+  BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(overrides));
+  result.name = std::filesystem::path(path).stem().string();
+  const auto in_source = [&](const Status& status) {
+    return status.ok()
+               ? status
+               : InvalidArgument(result.source + ": " + status.message());
+  };
+  const ConfigSection root = config.Section("");
+  BUNDLE_RETURN_IF_ERROR(in_source(ReadSolverSection(root, &result.solver)));
+  BUNDLE_RETURN_IF_ERROR(in_source(config.Get("compare.name", &result.name)));
+  BUNDLE_RETURN_IF_ERROR(
+      in_source(config.Get("compare.cost_tolerance", &result.cost_tolerance)));
+  BUNDLE_RETURN_IF_ERROR(in_source(config.CheckAllConsumed()));
+  if (result.name.empty()) {
+    return InvalidArgument(result.source +
+                           ": compare.name = ''; must not be empty");
+  }
+  std::string error;
+  if (!result.Validate(&error)) {
+    return InvalidArgument(result.source + ": " + error);
+  }
+  return result;
+}
+
+nlohmann::ordered_json SolverSummaryJson(const SolverSummary& s,
+                                         bool per_iteration) {
+  nlohmann::ordered_json j;
+  j["solver"] = s.solver;
+  j["termination"] = TerminationTypeName(s.termination);
+  j["message"] = s.message;
+  j["iterations"] = s.iterations;
+  j["linear_iterations"] = s.total_linear_iterations;
+  j["initial_cost"] = s.initial_cost;
+  j["final_cost"] = s.final_cost;
+  j["non_finite_steps"] = s.num_non_finite_steps;
+  j["time_s"] = s.total_time_s;
+  if (per_iteration) {
+    nlohmann::ordered_json iterations = nlohmann::ordered_json::array();
+    for (const IterationSummary& it : s.per_iteration) {
+      nlohmann::ordered_json i;
+      i["iteration"] = it.iteration;
+      i["cost"] = it.cost;
+      i["gradient_max_norm"] = it.gradient_max_norm;
+      i["step_norm"] = it.step_norm;
+      i["accepted"] = it.step_accepted;
+      i["linear_iterations"] = it.linear_iterations;
+      i["lambda"] = it.lambda;
+      i["time_s"] = it.time_s;
+      i["cumulative_time_s"] = it.cumulative_time_s;
+      iterations.push_back(i);
+    }
+    j["per_iteration"] = iterations;
+  }
+  return j;
+}
+
+ChartSeries ConvergenceSeries(const std::string& name,
+                              const SolverSummary& summary, bool by_time) {
+  ChartSeries series;
+  series.name = name;
+  series.markers = !by_time || summary.per_iteration.size() <= 60;
+  for (const IterationSummary& it : summary.per_iteration) {
+    if (!it.step_accepted && it.iteration > 0) continue;
+    series.points.emplace_back(
+        by_time ? it.cumulative_time_s : static_cast<double>(it.iteration),
+        it.cost);
+  }
+  return series;
+}
+
+}  // namespace bundle

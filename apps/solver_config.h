@@ -1,0 +1,66 @@
+// Solver config files (configs/solvers/*.yaml) of `bundlekit solve` and
+// `bundlekit compare`, and what both write about a solve.
+//
+// A solver config holds
+//   solver.<key>            every SetSolverOption key
+//   (solvers/solver_options.h) compare.name            label in tables and
+//   plots (default: the file stem) compare.cost_tolerance  the largest relative
+//   gap
+//                           (final_cost - reference_cost) / reference_cost
+//                           to the CHOLMOD reference (compare's reference
+//                           solve with the same loss) this config is expected
+//                           to close on a converging problem; the regression
+//                           suite asserts it
+// and nothing else: an unknown key stops with its name (Config's
+// CheckAllConsumed), a bad value with the key and the allowed values.
+#ifndef APPS_SOLVER_CONFIG_H_
+#define APPS_SOLVER_CONFIG_H_
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "libbundle/eval/svg_chart.h"
+#include "libbundle/util/status.h"
+#include "solvers/solver_options.h"
+#include "solvers/solver_summary.h"
+
+namespace bundle {
+
+struct SolverConfig {
+  std::string name;    // compare.name, or the file stem
+  std::string source;  // the path, or "<path> (embedded)"
+  SolverOptions solver;
+  // compare.cost_tolerance: relative, >= 0.
+  double cost_tolerance = 1e-6;
+
+  // Message names the key: "compare.cost_tolerance = -1; must be >= 0",
+  // then SolverOptions::Validate's.
+  bool Validate(std::string* error) const;
+};
+
+// Reads `path`, a file or, when no such file exists, a config embedded from
+// configs/ ("solvers/gn_pcg.yaml", also spelled "configs/solvers/..."), then
+// applies `overrides` ("key=value") and validates. InvalidArgument (exit
+// code 2) with the source in the message for every problem; NotFound when
+// neither a file nor an embedded config has that path.
+StatusOr<SolverConfig> LoadSolverConfig(
+    const std::string& path, const std::vector<std::string>& overrides = {});
+
+// The summary as JSON: solver, termination, message, iterations, linear
+// iterations, initial/final cost, time and, with per_iteration, one object
+// per iteration (iteration, cost, gradient_max_norm, step_norm, accepted,
+// linear_iterations, lambda, time_s, cumulative_time_s).
+nlohmann::ordered_json SolverSummaryJson(const SolverSummary& summary,
+                                         bool per_iteration);
+
+// Cost against iteration number (by_time = false) or cumulative time in
+// seconds (by_time = true), one point per accepted iteration record
+// (iteration 0 is the initial cost at time 0).
+ChartSeries ConvergenceSeries(const std::string& name,
+                              const SolverSummary& summary, bool by_time);
+
+}  // namespace bundle
+
+#endif  // APPS_SOLVER_CONFIG_H_

@@ -1,0 +1,14 @@
+# Levenberg-Marquardt + PCG with Tukey's biweight (scale 5 cm): residuals
+# beyond the scale get zero weight, i.e. are ignored. Strongly non-convex:
+# only from a good start (after a first L2 or Huber solve). Pick it when
+# gross outliers (wrong loop closures) must have no influence at all.
+solver:
+  type: levenberg_marquardt
+  linear: pcg
+  max_iterations: 50
+  pcg_max_iterations: 150
+  pcg_relative_tolerance: 1.0e-8
+  loss: tukey
+  loss_scale: 0.05           # metres
+compare:
+  cost_tolerance: 1.0e-6     # relative gap to the CHOLMOD + Tukey reference
