@@ -106,7 +106,10 @@ Status ReadFilters(const ConfigSection& s, FilterOptions* f) {
   BUNDLE_RETURN_IF_ERROR(
       s.Get("dense_max_color_diff", &f->dense_max_color_diff));
   BUNDLE_RETURN_IF_ERROR(s.Get("dense_max_error", &f->dense_max_error));
-  return s.Get("dense_min_valid_fraction", &f->dense_min_valid_fraction);
+  BUNDLE_RETURN_IF_ERROR(
+      s.Get("dense_min_valid_fraction", &f->dense_min_valid_fraction));
+  return s.Get("dense_max_free_space_fraction",
+               &f->dense_max_free_space_fraction);
 }
 
 }  // namespace

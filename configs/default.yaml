@@ -35,6 +35,7 @@ features:
   orb_fast_threshold: 20
   orb_oversample: 2.0      # detect this many x max_num_features, then filter
   depth_radius: 0          # pixels; > 0 lifts keys with a window median depth
+  mask_margin: 8           # pixels; keys this far inside the undistorted image's valid area
 
 # --- Front end: descriptor matching (MatchingOptions) ------------------------
 matching:
@@ -61,6 +62,7 @@ filters:
   dense_max_color_diff: 0.1   # intensity in [0, 1] (s_projCorrColorThresh)
   dense_max_error: 0.075      # m RMS of consistent pixels (s_verifySiftErrThresh)
   dense_min_valid_fraction: 0.02  # of valid pixels (s_verifySiftCorrThresh)
+  dense_max_free_space_fraction: 0.1  # of projected pixels landing > dense_max_distance in front of the other view's surface; 1 = off (beyond BF)
 
 # --- hierarchical bundling (libbundle/bundling/bundling_options.h) ---
 bundling:

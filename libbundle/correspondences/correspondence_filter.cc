@@ -106,6 +106,11 @@ bool FilterOptions::Validate(std::string* error,
     return ValidationError(error, p + "dense_min_valid_fraction",
                            dense_min_valid_fraction, "must be in [0, 1]");
   }
+  if (!(dense_max_free_space_fraction >= 0.0 &&
+        dense_max_free_space_fraction <= 1.0)) {
+    return ValidationError(error, p + "dense_max_free_space_fraction",
+                           dense_max_free_space_fraction, "must be in [0, 1]");
+  }
   return true;
 }
 
@@ -276,6 +281,11 @@ DenseVerification VerifyDense(const DenseFrame& source,
       size_t t_index;
       if (!target.NearestPixel(pixel.x(), pixel.y(), &t_index)) continue;
       if (!target.HasValidDepth(t_index)) continue;
+      ++out.num_projected;
+      if (p.z() < target.depth[t_index] - options.dense_max_distance) {
+        ++out.num_free_space;
+        continue;
+      }
       const double distance = (target.PointInCam(t_index) - p).norm();
       if (!(distance <= options.dense_max_distance)) continue;
       if (use_normals) {
@@ -299,6 +309,10 @@ DenseVerification VerifyDense(const DenseFrame& source,
   }
   if (out.num_consistent > 0) {
     out.rms_distance = std::sqrt(sum_sq / out.num_consistent);
+  }
+  if (out.num_projected > 0) {
+    out.free_space_fraction =
+        static_cast<double>(out.num_free_space) / out.num_projected;
   }
   return out;
 }
@@ -414,6 +428,12 @@ PairCorrespondences FilterMatches(const Frame& frame_i, const Frame& frame_j,
     result.dense = worse_fraction;
     result.dense.rms_distance =
         std::max(j_to_i.rms_distance, i_to_j.rms_distance);
+    const DenseVerification& worse_free_space =
+        j_to_i.free_space_fraction >= i_to_j.free_space_fraction ? j_to_i
+                                                                 : i_to_j;
+    result.dense.num_projected = worse_free_space.num_projected;
+    result.dense.num_free_space = worse_free_space.num_free_space;
+    result.dense.free_space_fraction = worse_free_space.free_space_fraction;
     if (!(result.dense.valid_fraction >= options.dense_min_valid_fraction)) {
       return reject(
           FilterStage::kDenseVerify,
@@ -428,6 +448,17 @@ PairCorrespondences FilterMatches(const Frame& frame_i, const Frame& frame_j,
           FilterStage::kDenseVerify,
           "dense verification: RMS distance " + Num(result.dense.rms_distance) +
               " m; must be <= " + Num(options.dense_max_error) + " m");
+    }
+    if (!(result.dense.free_space_fraction <=
+          options.dense_max_free_space_fraction)) {
+      return reject(
+          FilterStage::kDenseVerify,
+          "dense verification: " + std::to_string(result.dense.num_free_space) +
+              " of " + std::to_string(result.dense.num_projected) +
+              " projected pixels lie in front of the surface the "
+              "other camera saw (fraction " +
+              Num(result.dense.free_space_fraction) +
+              "); must be <= " + Num(options.dense_max_free_space_fraction));
     }
   }
   result.counts.dense_verify = result.counts.surface_area;

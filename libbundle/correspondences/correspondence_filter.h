@@ -15,7 +15,9 @@
 //     4. dense verification on the dense caches with the Kabsch transform:
 //        projective correspondences checked for distance, normal and
 //        intensity; rejected if too few are consistent or their RMS distance
-//        is too large.
+//        is too large, or if too many transformed points would lie in front
+//        of the surface the other camera saw (free space seen through: the
+//        transform contradicts what the other camera observed).
 //
 // Each stage records how many correspondences survive it, and a rejected
 // pair says at which stage and why (with the numbers).
@@ -66,6 +68,15 @@ struct FilterOptions {
   // (s_verifySiftCorrThresh). Checked in both directions.
   double dense_max_error = 0.075;
   double dense_min_valid_fraction = 0.02;
+  // Visibility check (beyond BundleFusion): of the source pixels that
+  // project into the target image onto valid depth, reject when more than
+  // this fraction land in front of the observed target surface by more than
+  // dense_max_distance (the target camera would have seen them). A wrong
+  // transform between two views of a self-similar scene (repeating texture,
+  // a symmetric room) puts surfaces where the other view saw free space;
+  // a right one only at occlusion edges and in noise. Checked in both
+  // directions; 1 disables it.
+  double dense_max_free_space_fraction = 0.1;
 
   bool Validate(std::string* error,
                 const std::string& prefix = "filters") const;
@@ -104,8 +115,13 @@ struct FilterCounts {
 struct DenseVerification {
   int num_valid = 0;       // valid source pixels
   int num_consistent = 0;  // passing distance, normal and colour
+  // Valid source pixels that project into the target onto valid depth, and
+  // of those the ones more than dense_max_distance in front of it.
+  int num_projected = 0;
+  int num_free_space = 0;
   double valid_fraction = 0.0;
-  double rms_distance = 0.0;  // metres, over the consistent ones
+  double free_space_fraction = 0.0;  // num_free_space / num_projected
+  double rms_distance = 0.0;         // metres, over the consistent ones
 };
 
 struct PairCorrespondences {
@@ -129,7 +145,9 @@ struct PairCorrespondences {
   double condition_j = 0.0;
   double surface_area_i = 0.0;  // metres^2
   double surface_area_j = 0.0;
-  DenseVerification dense;  // worse of the two directions
+  // Worse of the two directions: valid fraction, RMS distance and free-space
+  // fraction each from the direction where it is worse.
+  DenseVerification dense;
 };
 
 // Robust rigid fit: cam_i_from_cam_j with points_i ~ T * points_j. Returns

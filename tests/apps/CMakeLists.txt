@@ -10,3 +10,8 @@ bundle_add_test(SOURCE match_command_test.cc
   DEPS Bundle::util nlohmann_json::nlohmann_json
   ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
 add_dependencies(test_apps_match_command_test bundlekit)
+# Config mapping of the front end (compiled in: apps/ has no library).
+bundle_add_test(SOURCE front_end_config_test.cc
+  DEPS Bundle::correspondences Bundle::io)
+target_sources(test_apps_front_end_config_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/apps/front_end_config.cc)

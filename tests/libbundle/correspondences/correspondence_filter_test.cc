@@ -62,11 +62,17 @@ TEST(FilterOptions, DefaultsAreBundleFusionsAndValidateNamesTheKey) {
   EXPECT_EQ(options.dense_max_distance, 0.15);
   EXPECT_EQ(options.dense_min_normal_dot, 0.97);
   EXPECT_EQ(options.dense_max_color_diff, 0.1);
+  EXPECT_EQ(options.dense_max_free_space_fraction, 0.1);
   std::string error;
   EXPECT_TRUE(options.Validate(&error));
   options.kabsch_max_residual = -1;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "filters.kabsch_max_residual = -1; must be > 0");
+  options.kabsch_max_residual = 0.02;
+  options.dense_max_free_space_fraction = 1.5;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error,
+            "filters.dense_max_free_space_fraction = 1.5; must be in [0, 1]");
   FrontEndOptions front_end;
   front_end.matching.max_num_matches = 0;
   EXPECT_FALSE(front_end.Validate(&error));
@@ -163,6 +169,58 @@ TEST(VerifyDense, ConsistentAndInconsistentTransforms) {
              Vector3d::Zero()),
       options);
   EXPECT_LT(rotated.valid_fraction, 0.5);
+}
+
+TEST(VerifyDense, CountsPointsInFrontOfTheObservedSurface) {
+  const DenseFrame plane = PlaneDense(2.0);
+  FilterOptions options;
+  const DenseVerification same = VerifyDense(plane, plane, Pose3d(), options);
+  EXPECT_EQ(same.num_projected, 80 * 60);
+  EXPECT_EQ(same.num_free_space, 0);
+  EXPECT_EQ(same.free_space_fraction, 0.0);
+  // Moved 0.3 m towards the target camera: the target saw the plane at 2 m,
+  // so every projected point lies in space it saw through.
+  const Pose3d closer(Eigen::Quaterniond::Identity(), Vector3d(0, 0, -0.3));
+  const DenseVerification in_front = VerifyDense(plane, plane, closer, options);
+  EXPECT_GT(in_front.num_projected, 0);
+  EXPECT_EQ(in_front.num_free_space, in_front.num_projected);
+  EXPECT_EQ(in_front.free_space_fraction, 1.0);
+  // Moved 0.3 m away: behind the observed surface, i.e. occluded, allowed.
+  const Pose3d farther(Eigen::Quaterniond::Identity(), Vector3d(0, 0, 0.3));
+  const DenseVerification behind = VerifyDense(plane, plane, farther, options);
+  EXPECT_EQ(behind.num_free_space, 0);
+  EXPECT_EQ(behind.num_consistent, 0);
+  // Within dense_max_distance in front is noise, not free space.
+  const Pose3d near(Eigen::Quaterniond::Identity(), Vector3d(0, 0, -0.1));
+  EXPECT_EQ(VerifyDense(plane, plane, near, options).num_free_space, 0);
+}
+
+TEST(FilterMatches, RejectsATransformThatContradictsVisibility) {
+  // Correspondences on a plane at 2 m in frame j, matched to the same
+  // points 0.4 m closer in frame i (a consistent rigid motion), but frame
+  // i's dense cache shows its plane at 2.5 m: under the Kabsch motion frame
+  // j's surface would float in front of what camera i saw.
+  std::vector<Vector3d> points_j;
+  for (int k = 0; k < 30; ++k) {
+    points_j.emplace_back(-0.6 + 0.04 * k, 0.3 * std::sin(k), 2.0);
+  }
+  std::vector<Vector3d> points_i = points_j;
+  for (Vector3d& p : points_i) p.z() -= 0.4;
+  const Frame frame_i = FrameWithPoints(0, points_i, /*plane_z=*/2.5);
+  const Frame frame_j = FrameWithPoints(1, points_j, /*plane_z=*/2.0);
+  FilterOptions options;
+  options.dense_min_valid_fraction = 0.0;
+  options.dense_max_error = 1.0;
+  const PairCorrespondences rejected =
+      FilterMatches(frame_i, frame_j, IdentityMatches(30), options);
+  EXPECT_FALSE(rejected.accepted);
+  EXPECT_EQ(rejected.stage, FilterStage::kDenseVerify);
+  EXPECT_NE(rejected.reason.find("in front of the surface"), std::string::npos)
+      << rejected.reason;
+  EXPECT_GT(rejected.dense.free_space_fraction, 0.9);
+  options.dense_max_free_space_fraction = 1.0;
+  EXPECT_TRUE(
+      FilterMatches(frame_i, frame_j, IdentityMatches(30), options).accepted);
 }
 
 TEST(FilterMatches, RejectsEachStageWithAReason) {

@@ -6,6 +6,10 @@
 //     estimate within 2 cm / 1 degree (the criteria);
 //   - views of opposite walls (rendered from the room centre) and a
 //     textureless view: no pair accepted;
+//   - the loop's own frames against each other: the room is self-similar
+//     (box walls, repeating texture), so views from across the loop match
+//     under a rotation by 90 or 180 degrees; no such false loop closure may
+//     be accepted;
 //   - the same correspondences run to run and on 1 or 2 threads.
 #include <cmath>
 #include <iostream>
@@ -164,6 +168,92 @@ TEST_F(SyntheticFrontEndTest, OppositeWallsAndTexturelessViewsAreRejected) {
   for (const auto& [stage, count] : stages) {
     std::cout << "rejected at " << FilterStageName(stage) << ": " << count
               << " pairs\n";
+  }
+}
+
+TEST_F(SyntheticFrontEndTest, SelfSimilarLoopViewsGiveNoFalseLoopClosure) {
+  // Every 20th frame of the loop (15 views, 24 degrees of the orbit apart),
+  // all 105 pairs. Under the room's symmetries SIFT finds up to 43
+  // correspondences consistent with one rigid motion, spanning metres, and
+  // 3-14% of the dense pixels agree with it: they pass the Kabsch, condition,
+  // area and valid-fraction stages. What gives them away is visibility: the
+  // wrong motion puts 15-64% of the projected pixels in front of the surface
+  // the other camera saw, true pairs at most 5% (TUM fr1/xyz: 3%).
+  std::vector<Frame> frames;
+  for (int id = 0; id < kNumFrames; id += 20) {
+    const RgbdFrame rgbd = testing::ReadFrameOrDie(*sequence_, id);
+    frames.push_back(MakeFrame(rgbd, sequence_->info().camera, options_.frames,
+                               options_.features)
+                         .value());
+  }
+  std::vector<FramePair> pairs;
+  for (size_t a = 0; a < frames.size(); ++a) {
+    for (size_t b = a + 1; b < frames.size(); ++b) pairs.emplace_back(a, b);
+  }
+  // A false loop closure: a pose no solve can repair (the room's symmetry
+  // gives errors of 0.5-1.9 m and 39-180 degrees).
+  auto error_of = [&](const PairCorrespondences& pair) {
+    const Pose3d gt = sequence_->WorldFromCam(pair.frame_i).Inverse() *
+                      sequence_->WorldFromCam(pair.frame_j);
+    return gt.Inverse() * pair.cam_i_from_cam_j;
+  };
+  auto is_false = [&](const PairCorrespondences& pair) {
+    const Pose3d error = error_of(pair);
+    return error.translation().norm() > 0.3 ||
+           RotationAngle(error) > 10.0 * M_PI / 180.0;
+  };
+  // Within the 2 cm / 1 degree.
+  auto is_accurate = [&](const PairCorrespondences& pair) {
+    const Pose3d error = error_of(pair);
+    return error.translation().norm() < 0.02 &&
+           RotationAngle(error) < M_PI / 180.0;
+  };
+  FrontEndOptions without_visibility = options_;
+  without_visibility.filters.dense_max_free_space_fraction = 1.0;
+  int neighbours_without = -1;
+  for (const bool visibility : {false, true}) {
+    const std::vector<PairCorrespondences> results =
+        MatchFramePairs(frames, pairs,
+                        visibility ? options_ : without_visibility, 2)
+            .value();
+    int num_false = 0;
+    int num_accepted = 0;
+    // Accepted pairs at most 40 frames apart with an accurate pose.
+    int num_neighbours = 0;
+    for (const PairCorrespondences& pair : results) {
+      if (!pair.accepted) continue;
+      ++num_accepted;
+      if (pair.frame_j - pair.frame_i <= 40 && is_accurate(pair)) {
+        ++num_neighbours;
+      }
+      if (is_false(pair)) {
+        ++num_false;
+        if (visibility) {
+          ADD_FAILURE() << "false loop closure " << pair.frame_i << "-"
+                        << pair.frame_j << ": " << pair.correspondences.size()
+                        << " correspondences, dense fraction "
+                        << pair.dense.valid_fraction << ", free space "
+                        << pair.dense.free_space_fraction;
+        }
+      }
+    }
+    std::cout << (visibility ? "with" : "without")
+              << " the visibility check: " << num_accepted << " of "
+              << results.size() << " pairs accepted, " << num_false
+              << " false\n";
+    // Of the 27 pairs 20 or 40 frames apart (24 or 48 degrees of the orbit)
+    // 23 are accepted with an accurate pose; the check must not cost one
+    // (it does reject 240-280, accepted without it 11.5 cm / 2.4 degrees
+    // off).
+    EXPECT_GE(num_neighbours, 23);
+    if (visibility) {
+      EXPECT_EQ(num_false, 0);
+      EXPECT_EQ(num_neighbours, neighbours_without);
+    } else {
+      neighbours_without = num_neighbours;
+      // The scene really has the traps the check is for (8 measured).
+      EXPECT_GE(num_false, 4);
+    }
   }
 }
 
