@@ -22,6 +22,7 @@ Status GetNamed(const ConfigSection& section, const std::string& key,
 
 Status ReadFrames(const ConfigSection& s, FrameOptions* f) {
   BUNDLE_RETURN_IF_ERROR(s.Get("undistort", &f->undistort));
+  BUNDLE_RETURN_IF_ERROR(s.Get("depth_distorted", &f->depth_distorted));
   BUNDLE_RETURN_IF_ERROR(s.Get("pyramid_levels", &f->pyramid_levels));
   const ConfigSection d = s.Section("depth");
   BUNDLE_RETURN_IF_ERROR(d.Get("min_depth", &f->depth.min_depth));

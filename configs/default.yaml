@@ -5,6 +5,7 @@
 # --- Front end: frame preprocessing (FrameOptions, libbundle/frames) -------
 frames:
   undistort: true          # resample distorted images into their pinhole camera
+  depth_distorted: true    # depth on the raw colour grid (TUM/OpenNI); false: on the pinhole grid (synthetic)
   pyramid_levels: 3        # levels of the intensity/depth pyramids (1 = none)
   depth:                   # DepthFilterOptions
     min_depth: 0.1         # m; closer readings are invalid (s_sensorDepthMin)

@@ -95,10 +95,14 @@ StatusOr<FrameImages> PreprocessFrame(const cv::Mat& color,
     const cv::Mat ones(color.size(), CV_8UC1, cv::Scalar(255));
     cv::remap(ones, images.valid_mask, map_x, map_y, cv::INTER_NEAREST,
               cv::BORDER_CONSTANT, cv::Scalar(0));
-    // Nearest neighbour: interpolating depth would invent surfaces between
-    // foreground and background.
-    cv::remap(depth, raw_depth, map_x, map_y, cv::INTER_NEAREST,
-              cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    if (options.depth_distorted) {
+      // Nearest neighbour: interpolating depth would invent surfaces between
+      // foreground and background.
+      cv::remap(depth, raw_depth, map_x, map_y, cv::INTER_NEAREST,
+                cv::BORDER_CONSTANT, cv::Scalar::all(0));
+    } else {
+      raw_depth = depth;  // already on the undistorted grid
+    }
   } else {
     images.camera = camera;
     images.color = color.clone();

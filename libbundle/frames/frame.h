@@ -3,7 +3,8 @@
 //
 // PreprocessFrame() turns a raw colour + depth pair into FrameImages: the
 // undistorted full-resolution images (when the camera has distortion the
-// images are resampled once and everything afterwards uses
+// colour image, and the depth when FrameOptions::depth_distorted says it is
+// on the distorted grid, are resampled once and everything afterwards uses
 // camera.Undistorted()), a range-gated, bilateral-filtered and eroded depth
 // map, and the grey image the keypoint detector reads. FrameImages is
 // short-lived: the feature extractor (libbundle/features) reads it, then
@@ -48,6 +49,13 @@ struct DenseCacheOptions {
 struct FrameOptions {
   // Resample images with distortion into their pinhole camera first.
   bool undistort = true;
+  // Which pixel grid the depth image is on when the camera has distortion:
+  // true = the raw (distorted) colour image's, pixel for pixel (depth
+  // registered to the colour sensor by the driver: TUM, OpenNI, .sens), so
+  // it is resampled with the colour; false = the undistorted pinhole
+  // camera's (camera.Undistorted(); the synthetic sequences render depth so),
+  // so it is used as is. Without distortion it does not matter.
+  bool depth_distorted = true;
   DepthFilterOptions depth;
   DenseCacheOptions dense;
   // Levels of FrameImages::intensity_pyramid / depth_pyramid (level 0 = full

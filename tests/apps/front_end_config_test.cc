@@ -19,6 +19,7 @@ FrontEndOptions Poisoned() {
   FrontEndOptions o;
   FrameOptions& f = o.frames;
   f.undistort = !f.undistort;
+  f.depth_distorted = !f.depth_distorted;
   f.pyramid_levels += 17;
   f.depth.min_depth += 17.0;
   f.depth.max_depth += 17.0;
@@ -82,6 +83,7 @@ FrontEndOptions Poisoned() {
 void ExpectDefaults(const FrontEndOptions& read) {
   const FrontEndOptions defaults;
   EXPECT_FIELD("frames.undistort", frames.undistort);
+  EXPECT_FIELD("frames.depth_distorted", frames.depth_distorted);
   EXPECT_FIELD("frames.pyramid_levels", frames.pyramid_levels);
   EXPECT_FIELD("frames.depth.min_depth", frames.depth.min_depth);
   EXPECT_FIELD("frames.depth.max_depth", frames.depth.max_depth);

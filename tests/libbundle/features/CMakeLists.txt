@@ -1,1 +1,5 @@
 bundle_add_test(SOURCE feature_test.cc DEPS Bundle::features opencv_imgproc)
+if(TARGET bundle_testing_synth)
+  bundle_add_test(SOURCE distorted_camera_test.cc
+    DEPS Bundle::features bundle_testing_synth)
+endif()
