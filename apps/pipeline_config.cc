@@ -110,6 +110,14 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(
       bundling.Get("verify_min_valid_fraction", &b.verify_min_valid_fraction));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("num_threads", &b.num_threads));
+  BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_fallback", &b.icp_fallback));
+  BUNDLE_RETURN_IF_ERROR(
+      bundling.Get("icp_correspondences", &b.icp_correspondences));
+  BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_verify", &b.icp_verify));
+  BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_verify_max_translation",
+                                      &b.icp_verify_max_translation));
+  BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_verify_max_rotation_deg",
+                                      &b.icp_verify_max_rotation_deg));
   BUNDLE_RETURN_IF_ERROR(ReadLevel(config->Section("local"), &b.local));
   BUNDLE_RETURN_IF_ERROR(ReadLevel(config->Section("global"), &b.global));
   const ConfigSection refine = config->Section("refine");

@@ -263,6 +263,7 @@ Status RunReconstruct(const ReconstructArgs& args) {
     j["valid_frames"] = c.num_valid_frames;
     j["keyframe_features"] = c.num_keyframe_features;
     j["solution"] = c.solution;
+    j["icp_fallback_frames"] = c.num_icp_fallback;
     if (!c.message.empty()) j["message"] = c.message;
     j["max_residual_m"] = c.max_residual;
     j["correspondences"] = StatsJson(c.correspondences);

@@ -75,6 +75,11 @@ bundling:
   verify_max_error: 0.075       # chunk verification RMS limit, m
   verify_min_valid_fraction: 0.05
   num_threads: 0                # 0 = all (--threads wins)
+  icp_fallback: true            # ICP places chunk frames without keypoint matches
+  icp_correspondences: 64       # virtual correspondences per ICP-placed frame
+  icp_verify: true              # chunk verification also runs ICP
+  icp_verify_max_translation: 0.03   # m; ICP moving a frame farther fails it
+  icp_verify_max_rotation_deg: 3.0   # degrees
 local:                          # intra-chunk solve: 2 GN x 100 PCG
   solver:
     type: gauss_newton

@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "libbundle/features/feature_extractor.h"
+#include "libbundle/tracking/icp.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/progress.h"
 #include "libbundle/util/string_util.h"
@@ -200,7 +201,8 @@ double ViewAngleDeg(const Pose3d& a, const Pose3d& b) {
 // A frame as the front end gives it, or why it is unusable.
 struct FrameSlot {
   Frame frame;
-  bool usable = false;
+  bool usable = false;     // depth and keypoints
+  bool has_depth = false;  // depth (ICP can place it without keypoints)
   std::string reason;
 };
 
@@ -229,6 +231,7 @@ FrameSlot ComputeFrame(const SequenceReader& reader, int index,
         FormatDouble(100.0 * options.min_frame_valid_depth_fraction, 3) + "%)";
     return slot;
   }
+  slot.has_depth = true;
   if (static_cast<int>(slot.frame.keypoints.size()) <
       options.min_frame_keypoints) {
     slot.reason = "too few features (" +
@@ -240,6 +243,78 @@ FrameSlot ComputeFrame(const SequenceReader& reader, int index,
   slot.usable = true;
   return slot;
 }
+
+// Up to `count` valid points of a dense cache, evenly spread over its valid
+// pixels in scan order (camera frame, metres).
+std::vector<Vector3d> DenseGridPoints(const DenseFrame& dense, int count) {
+  std::vector<int> valid;
+  for (int i = 0; i < dense.NumPixels(); ++i) {
+    if (dense.HasValidDepth(i)) valid.push_back(i);
+  }
+  std::vector<Vector3d> points;
+  if (valid.empty() || count <= 0) return points;
+  const int take = std::min<int>(count, static_cast<int>(valid.size()));
+  for (int q = 0; q < take; ++q) {
+    const size_t at = (static_cast<size_t>(q) * valid.size()) / take;
+    points.push_back(dense.PointInCam(valid[at]));
+  }
+  return points;
+}
+
+// Points of `frame` that tie it rigidly to another frame in a virtual
+// correspondence: its keypoints, topped up from the dense cache when it has
+// fewer than `count`.
+std::vector<Vector3d> LinkPoints(const Frame& frame, int count) {
+  std::vector<Vector3d> points;
+  for (const Keypoint& k : frame.keypoints) {
+    if (static_cast<int>(points.size()) >= count) break;
+    points.push_back(k.point_in_cam);
+  }
+  if (static_cast<int>(points.size()) < count) {
+    for (const Vector3d& p : DenseGridPoints(
+             frame.dense, count - static_cast<int>(points.size()))) {
+      points.push_back(p);
+    }
+  }
+  return points;
+}
+
+// The ICP pyramid of a dense cache (depth only).
+StatusOr<IcpFrame> IcpFrameOf(const DenseFrame& dense,
+                              const BundlingOptions& options) {
+  const cv::Mat depth(dense.height, dense.width, CV_32FC1,
+                      const_cast<float*>(dense.depth.data()));
+  return BuildIcpFrame(depth, cv::Mat(), dense.camera, options.icp.num_levels,
+                       cv::Mat(),
+                       options.front_end.frames.dense.max_normal_depth_jump);
+}
+
+// ICP of `source` onto `target` from *target_from_source (overwritten on
+// success). False with *why when the frames cannot be aligned.
+bool AlignByIcp(const IcpFrame& source, const IcpFrame& target,
+                const BundlingOptions& options, Pose3d* target_from_source,
+                std::string* why) {
+  Pose3d pose = *target_from_source;
+  StatusOr<IcpSummary> icp = AlignFrames(source, target, options.icp, &pose);
+  if (!icp.ok()) {
+    *why = "ICP: " + icp.status().message();
+    return false;
+  }
+  if (!icp->usable()) {
+    *why = "ICP " + std::string(IcpTerminationName(icp->termination)) + ": " +
+           icp->message;
+    return false;
+  }
+  *target_from_source = pose;
+  return true;
+}
+
+// A chunk pair tied by ICP instead of keypoints (chunk-local indices).
+struct IcpLink {
+  int frame_i = 0;
+  int frame_j = 0;
+  Pose3d cam_i_from_cam_j;
+};
 
 // Union-find for the keyframe's keypoint tracks.
 struct DisjointSets {
@@ -374,6 +449,7 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   std::vector<ChunkState> chunks;
   std::vector<Frame> keyframes;
   std::vector<int> keyframe_chunk;
+  std::vector<int> matchable_keyframes;  // with keypoints to match
   std::vector<PairCorrespondences> global_pairs;
 
   const int stride = options.chunk_size - options.chunk_overlap;
@@ -407,10 +483,38 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
 
     // --- local matching
     timer.Restart();
+    // Frames the chunk can place: with keypoints, or (ICP) with depth.
+    std::vector<bool> placeable(n);
     std::vector<Frame> frames(n);
     for (int k = 0; k < n; ++k) {
-      if (slots[k].usable) frames[k] = slots[k].frame;
+      placeable[k] =
+          slots[k].usable || (options.icp_fallback && slots[k].has_depth);
+      if (placeable[k]) frames[k] = slots[k].frame;
     }
+    // ICP pyramids of the dense caches, built on first use.
+    std::vector<std::optional<IcpFrame>> icp_frames(n);
+    std::vector<std::string> icp_errors(n);
+    auto icp_frame = [&](int k) -> const IcpFrame* {
+      if (!icp_frames[k] && icp_errors[k].empty()) {
+        StatusOr<IcpFrame> built = IcpFrameOf(frames[k].dense, options);
+        if (built.ok()) {
+          icp_frames[k] = std::move(*built);
+        } else {
+          icp_errors[k] = built.status().message();
+        }
+      }
+      return icp_frames[k] ? &*icp_frames[k] : nullptr;
+    };
+    // ICP of chunk frame k onto frame i from *i_from_k.
+    auto align = [&](int k, int i, Pose3d* i_from_k, std::string* why) {
+      const IcpFrame* source = icp_frame(k);
+      const IcpFrame* target = icp_frame(i);
+      if (source == nullptr || target == nullptr) {
+        *why = "no ICP pyramid: " + icp_errors[source == nullptr ? k : i];
+        return false;
+      }
+      return AlignByIcp(*source, *target, options, i_from_k, why);
+    };
     std::vector<FramePair> pairs;
     for (const FramePair& p : ChunkPairs(0, n - 1)) {
       if (slots[p.first].usable && slots[p.second].usable) pairs.push_back(p);
@@ -437,8 +541,9 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
     std::vector<std::optional<Pose3d>> chained(n);
     int anchor = -1;
     std::vector<std::string> why(n);
+    std::vector<IcpLink> icp_links;
     for (int k = 0; k < n; ++k) {
-      if (!slots[k].usable) continue;
+      if (!placeable[k]) continue;
       if (anchor < 0) {
         anchor = k;
         chained[k] = Pose3d::Identity();
@@ -451,7 +556,25 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
           break;
         }
       }
-      if (!chained[k]) why[k] = "no accepted match to an earlier chunk frame";
+      if (chained[k]) continue;
+      why[k] = slots[k].usable ? "no accepted match to an earlier chunk frame"
+                               : slots[k].reason;
+      if (!options.icp_fallback) continue;
+      int i = k - 1;
+      while (i >= 0 && !chained[i]) --i;
+      Pose3d i_from_k = Pose3d::Identity();
+      std::string icp_why;
+      if (align(k, i, &i_from_k, &icp_why) &&
+          VerifyRelativePose(frames[k].dense, frames[i].dense, i_from_k,
+                             options, &icp_why)) {
+        chained[k] = *chained[i] * i_from_k;
+        icp_links.push_back({i, k, i_from_k});
+        ++summary.num_icp_fallback;
+        why[k].clear();
+      } else {
+        why[k] += "; ICP fallback against frame " + std::to_string(start + i) +
+                  " failed: " + icp_why;
+      }
     }
 
     // --- local solve
@@ -478,6 +601,19 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
           s.frame_j = pj;
           s.point_in_cam_i = c.point_in_cam_i;
           s.point_in_cam_j = c.point_in_cam_j;
+          problem.sparse().push_back(s);
+        }
+        if (options.local.dense) problem.dense_pairs().push_back({pi, pj});
+      }
+      for (const IcpLink& link : icp_links) {
+        const int pi = to_problem[link.frame_i], pj = to_problem[link.frame_j];
+        for (const Vector3d& p : DenseGridPoints(frames[link.frame_j].dense,
+                                                 options.icp_correspondences)) {
+          SparseCorrespondence s;
+          s.frame_i = pi;
+          s.frame_j = pj;
+          s.point_in_cam_j = p;
+          s.point_in_cam_i = link.cam_i_from_cam_j * p;
           problem.sparse().push_back(s);
         }
         if (options.local.dense) problem.dense_pairs().push_back({pi, pj});
@@ -526,8 +662,28 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
         if (previous >= 0) {
           std::string reason;
           const Pose3d prev_from_k = poses[previous]->Inverse() * *poses[k];
-          if (!VerifyRelativePose(frames[k].dense, frames[previous].dense,
-                                  prev_from_k, options, &reason)) {
+          bool ok = VerifyRelativePose(frames[k].dense, frames[previous].dense,
+                                       prev_from_k, options, &reason);
+          if (ok && options.icp_verify) {
+            Pose3d icp_prev_from_k = prev_from_k;
+            std::string icp_why;
+            if (align(k, previous, &icp_prev_from_k, &icp_why)) {
+              const Pose3d delta = prev_from_k.Inverse() * icp_prev_from_k;
+              const double moved = delta.translation().norm();
+              const double turned = RotationAngle(delta) * 180.0 / M_PI;
+              if (moved > options.icp_verify_max_translation ||
+                  turned > options.icp_verify_max_rotation_deg) {
+                ok = false;
+                reason = "ICP moves it by " + FormatDouble(moved, 3) + " m / " +
+                         FormatDouble(turned, 3) + " deg (limits " +
+                         FormatDouble(options.icp_verify_max_translation, 3) +
+                         " m / " +
+                         FormatDouble(options.icp_verify_max_rotation_deg, 3) +
+                         " deg)";
+              }
+            }
+          }
+          if (!ok) {
             failed.push_back(k);
             if (reasons != nullptr) {
               (*reasons)[k] = "chunk verification against frame " +
@@ -573,8 +729,7 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
     for (int k = 0; k < n; ++k) {
       if (final_poses[k]) ++summary.num_valid_frames;
       FrameResult& fr = result.frames[start + k];
-      if (!final_poses[k] && fr.reason.empty() && !why[k].empty() &&
-          slots[k].usable) {
+      if (!final_poses[k] && !why[k].empty() && placeable[k]) {
         fr.reason = why[k];
       }
     }
@@ -600,14 +755,19 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
       state.keyframe = static_cast<int>(keyframes.size());
       keyframes.push_back(std::move(keyframe));
       keyframe_chunk.push_back(static_cast<int>(chunks.size()));
-      std::vector<int> earlier(state.keyframe);
-      std::iota(earlier.begin(), earlier.end(), 0);
-      StatusOr<std::vector<PairCorrespondences>> global_matched =
-          MatchFramePairs(keyframes, PairsToEarlier(state.keyframe, earlier),
-                          options.front_end, threads);
-      if (!global_matched.ok()) return global_matched.status();
+      // A keyframe without keypoints (a chunk placed by ICP alone) is
+      // tied to the others only through the chunk chain.
+      const bool matchable =
+          static_cast<int>(keyframes.back().keypoints.size()) >=
+          std::max(1, options.min_frame_keypoints);
       const std::vector<FramePair> global_pair_list =
-          PairsToEarlier(state.keyframe, earlier);
+          matchable ? PairsToEarlier(state.keyframe, matchable_keyframes)
+                    : std::vector<FramePair>();
+      if (matchable) matchable_keyframes.push_back(state.keyframe);
+      StatusOr<std::vector<PairCorrespondences>> global_matched =
+          MatchFramePairs(keyframes, global_pair_list, options.front_end,
+                          threads);
+      if (!global_matched.ok()) return global_matched.status();
       for (size_t q = 0; q < global_pair_list.size(); ++q) {
         (*global_matched)[q].frame_i = global_pair_list[q].first;
         (*global_matched)[q].frame_j = global_pair_list[q].second;
@@ -634,8 +794,9 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
       FrameSlot copy;
       copy.usable = slots[k].usable;
       copy.reason = slots[k].reason;
+      copy.has_depth = slots[k].has_depth;
       copy.frame = frames[k];
-      if (slots[k].usable) copy.frame.dense = dense[start + k];
+      if (placeable[k]) copy.frame.dense = dense[start + k];
       carry.push_back(std::move(copy));
     }
     progress.Advance(n - num_carried);
@@ -671,14 +832,12 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
       global_initial[kf] = *global_initial[kf - 1] * prev_from_kf;
       if (!global_accepted.count({kf - 1, kf})) {
         // Keep the local link in the global problem.
-        const std::vector<Keypoint>& kps = keyframes[kf].keypoints;
-        const size_t count = std::min<size_t>(kps.size(), 64);
-        for (size_t q = 0; q < count; ++q) {
+        for (const Vector3d& p : LinkPoints(keyframes[kf], 64)) {
           SparseCorrespondence s;
           s.frame_i = kf - 1;
           s.frame_j = kf;
-          s.point_in_cam_j = kps[q].point_in_cam;
-          s.point_in_cam_i = prev_from_kf * kps[q].point_in_cam;
+          s.point_in_cam_j = p;
+          s.point_in_cam_i = prev_from_kf * p;
           chain_sparse.push_back(s);
         }
       }

@@ -6,11 +6,15 @@
 //     descriptors, dense cache; the full images are dropped). Within a chunk
 //     every pair is matched and filtered (MatchFramePairs over ChunkPairs);
 //     initial poses are chained from the Kabsch estimates of the pairs
-//     (nearest earlier accepted frame); the chunk is solved (sparse + dense
+//     (nearest earlier accepted frame); a frame with depth but no keypoint
+//     match is aligned by ICP to the nearest earlier placed frame
+//     (bundling.icp_fallback) and tied to it by virtual correspondences and
+//     a dense pair; the chunk is solved (sparse + dense
 //     depth, weight schedule per GN step); after each solve the pair with the
 //     largest max residual above local.max_residual loses its
 //     correspondences and the solve repeats. The optimised chunk is verified
 //     (dense check of every frame against its nearest valid earlier frame,
+//     ICP from the optimised relative pose with bundling.icp_verify,
 //     connectivity); when it fails the Kabsch-chained solution is tried, and
 //     frames failing both are marked invalid (never silently wrong poses).
 //  2. The chunk's keyframe is its first valid frame; it carries the chunk's
@@ -76,6 +80,8 @@ struct ChunkSummary {
   // "failed" (no valid frame).
   std::string solution;
   std::string message;  // why frames were dropped or the fallback taken
+  // Frames placed by the ICP fallback (no keypoint match).
+  int num_icp_fallback = 0;
   std::vector<SolverSummary> solves;
   double max_residual = 0.0;  // metres, over the remaining pairs
 };

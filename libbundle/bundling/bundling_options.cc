@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "libbundle/util/string_util.h"
+#include "libbundle/util/validation.h"
 
 namespace bundle {
 namespace {
@@ -22,6 +23,21 @@ bool Child(bool ok, const std::string& child_prefix,
     *error = new_prefix + *error;
   }
   return false;
+}
+
+// The range checks every field here needs; each names `key` on failure.
+bool Positive(double value, const std::string& key, std::string* error) {
+  return value > 0.0 || ValidationError(error, key, value, "must be > 0");
+}
+bool AtLeast(int value, int minimum, const std::string& key,
+             std::string* error) {
+  return value >= minimum ||
+         ValidationError(error, key, value,
+                         "must be >= " + std::to_string(minimum));
+}
+bool Fraction(double value, const std::string& key, std::string* error) {
+  return (value >= 0.0 && value <= 1.0) ||
+         ValidationError(error, key, value, "must be in [0, 1]");
 }
 
 bool ValidateSchedule(const std::vector<double>& schedule,
@@ -49,125 +65,79 @@ bool ValidateTermsAndSolver(const SolverOptions& solver,
   return true;
 }
 
+// Gauss-Newton + PCG with `steps` GN steps of at most `pcg_iterations`
+// PCG iterations; dense depth weight 1, no colour, every second pixel.
+void SetLevelDefaults(int steps, int pcg_iterations, SolverOptions* solver,
+                      BundleTermOptions* terms) {
+  solver->type = SolverType::kGaussNewton;
+  solver->linear = LinearSolverType::kPcg;
+  solver->max_iterations = steps;
+  solver->pcg_max_iterations = pcg_iterations;
+  terms->depth_weight = 1.0;
+  terms->color_weight = 0.0;
+  terms->dense_pixel_stride = 2;
+}
+
 }  // namespace
 
 bool LevelOptions::Validate(const std::string& prefix,
                             std::string* error) const {
-  if (!ValidateTermsAndSolver(solver, terms, prefix, error)) return false;
-  if (!ValidateSchedule(depth_weight_schedule,
-                        prefix + ".depth_weight_schedule", error) ||
-      !ValidateSchedule(color_weight_schedule,
-                        prefix + ".color_weight_schedule", error)) {
-    return false;
-  }
-  if (!(max_residual > 0.0)) {
-    return Fail(prefix + ".max_residual = " + FormatDouble(max_residual, 6) +
-                    "; must be > 0",
-                error);
-  }
-  if (max_outlier_rounds < 0) {
-    return Fail(prefix + ".max_outlier_rounds = " +
-                    std::to_string(max_outlier_rounds) + "; must be >= 0",
-                error);
-  }
-  return true;
+  return ValidateTermsAndSolver(solver, terms, prefix, error) &&
+         ValidateSchedule(depth_weight_schedule,
+                          prefix + ".depth_weight_schedule", error) &&
+         ValidateSchedule(color_weight_schedule,
+                          prefix + ".color_weight_schedule", error) &&
+         Positive(max_residual, prefix + ".max_residual", error) &&
+         AtLeast(max_outlier_rounds, 0, prefix + ".max_outlier_rounds", error);
 }
 
 bool RefineOptions::Validate(const std::string& prefix,
                              std::string* error) const {
-  if (!ValidateTermsAndSolver(solver, terms, prefix, error)) return false;
-  if (max_neighbor_offset < 0) {
-    return Fail(prefix + ".max_neighbor_offset = " +
-                    std::to_string(max_neighbor_offset) + "; must be >= 0",
-                error);
+  if (!ValidateTermsAndSolver(solver, terms, prefix, error) ||
+      !AtLeast(max_neighbor_offset, 0, prefix + ".max_neighbor_offset",
+               error)) {
+    return false;
   }
   if (!(max_view_angle_deg > 0.0 && max_view_angle_deg <= 180.0)) {
-    return Fail(prefix + ".max_view_angle_deg = " +
-                    FormatDouble(max_view_angle_deg, 6) +
-                    "; must be in (0, 180]",
-                error);
+    return ValidationError(error, prefix + ".max_view_angle_deg",
+                           max_view_angle_deg, "must be in (0, 180]");
   }
-  if (!(min_valid_fraction >= 0.0 && min_valid_fraction <= 1.0)) {
-    return Fail(prefix + ".min_valid_fraction = " +
-                    FormatDouble(min_valid_fraction, 6) + "; must be in [0, 1]",
-                error);
-  }
-  if (!(max_pose_change > 0.0)) {
-    return Fail(prefix + ".max_pose_change = " +
-                    FormatDouble(max_pose_change, 6) + "; must be > 0",
-                error);
-  }
-  return true;
+  return Fraction(min_valid_fraction, prefix + ".min_valid_fraction", error) &&
+         Positive(max_pose_change, prefix + ".max_pose_change", error);
 }
 
 BundlingOptions::BundlingOptions() {
-  local.solver.type = SolverType::kGaussNewton;
-  local.solver.linear = LinearSolverType::kPcg;
-  local.solver.max_iterations = 2;
-  local.solver.pcg_max_iterations = 100;
-  local.terms.depth_weight = 1.0;
-  local.terms.color_weight = 0.0;
-  local.terms.dense_pixel_stride = 2;
-  local.max_residual = 0.05;
-
-  global.solver.type = SolverType::kGaussNewton;
-  global.solver.linear = LinearSolverType::kPcg;
-  global.solver.max_iterations = 3;
-  global.solver.pcg_max_iterations = 150;
-  global.terms.depth_weight = 1.0;
-  global.terms.color_weight = 0.0;
-  global.terms.dense_pixel_stride = 2;
-  global.max_residual = 0.05;
-
-  refine.solver.type = SolverType::kGaussNewton;
-  refine.solver.linear = LinearSolverType::kPcg;
-  refine.solver.max_iterations = 4;
-  refine.solver.pcg_max_iterations = 150;
-  refine.terms.depth_weight = 1.0;
-  refine.terms.color_weight = 0.0;
-  refine.terms.dense_pixel_stride = 2;
+  SetLevelDefaults(2, 100, &local.solver, &local.terms);
+  SetLevelDefaults(3, 150, &global.solver, &global.terms);
+  SetLevelDefaults(4, 150, &refine.solver, &refine.terms);
+  icp.num_levels = 2;
+  icp.iterations_per_level = {10, 10};
+  icp.num_threads = 1;
 }
 
 bool BundlingOptions::Validate(std::string* error) const {
   if (!front_end.Validate(error)) return false;
-  if (chunk_size < 2) {
-    return Fail("bundling.chunk_size = " + std::to_string(chunk_size) +
-                    "; must be >= 2",
-                error);
-  }
+  if (!AtLeast(chunk_size, 2, "bundling.chunk_size", error)) return false;
   if (chunk_overlap < 1 || chunk_overlap >= chunk_size) {
-    return Fail("bundling.chunk_overlap = " + std::to_string(chunk_overlap) +
-                    "; must be in [1, chunk_size - 1] (chunk_size = " +
-                    std::to_string(chunk_size) + ")",
-                error);
+    return ValidationError(error, "bundling.chunk_overlap", chunk_overlap,
+                           "must be in [1, chunk_size - 1] (chunk_size = " +
+                               std::to_string(chunk_size) + ")");
   }
-  if (keyframe_max_features < 1) {
-    return Fail("bundling.keyframe_max_features = " +
-                    std::to_string(keyframe_max_features) + "; must be >= 1",
-                error);
-  }
-  if (min_frame_keypoints < 0) {
-    return Fail("bundling.min_frame_keypoints = " +
-                    std::to_string(min_frame_keypoints) + "; must be >= 0",
-                error);
-  }
-  if (!(min_frame_valid_depth_fraction >= 0.0 &&
-        min_frame_valid_depth_fraction <= 1.0)) {
-    return Fail("bundling.min_frame_valid_depth_fraction = " +
-                    FormatDouble(min_frame_valid_depth_fraction, 6) +
-                    "; must be in [0, 1]",
-                error);
-  }
-  if (!(verify_max_error > 0.0)) {
-    return Fail("bundling.verify_max_error = " +
-                    FormatDouble(verify_max_error, 6) + "; must be > 0",
-                error);
-  }
-  if (!(verify_min_valid_fraction >= 0.0 && verify_min_valid_fraction <= 1.0)) {
-    return Fail("bundling.verify_min_valid_fraction = " +
-                    FormatDouble(verify_min_valid_fraction, 6) +
-                    "; must be in [0, 1]",
-                error);
+  if (!AtLeast(keyframe_max_features, 1, "bundling.keyframe_max_features",
+               error) ||
+      !AtLeast(min_frame_keypoints, 0, "bundling.min_frame_keypoints", error) ||
+      !Fraction(min_frame_valid_depth_fraction,
+                "bundling.min_frame_valid_depth_fraction", error) ||
+      !Positive(verify_max_error, "bundling.verify_max_error", error) ||
+      !Fraction(verify_min_valid_fraction, "bundling.verify_min_valid_fraction",
+                error) ||
+      !AtLeast(icp_correspondences, 3, "bundling.icp_correspondences", error) ||
+      !Positive(icp_verify_max_translation,
+                "bundling.icp_verify_max_translation", error) ||
+      !Positive(icp_verify_max_rotation_deg,
+                "bundling.icp_verify_max_rotation_deg", error) ||
+      !icp.Validate(error, "bundling.icp")) {
+    return false;
   }
   return local.Validate("local", error) && global.Validate("global", error) &&
          refine.Validate("refine", error);

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "libbundle/correspondences/front_end.h"
+#include "libbundle/tracking/icp.h"
 #include "solvers/bundle_problem.h"
 #include "solvers/solver_options.h"
 
@@ -84,6 +85,30 @@ struct BundlingOptions {
   // fraction limits as in FilterOptions' dense verification.
   double verify_max_error = 0.075;          // metres
   double verify_min_valid_fraction = 0.05;  // of valid source pixels
+
+  // ICP (libbundle/tracking, projective point-to-plane) on the dense caches
+  // of chunk frames, where keypoints fail (a white wall, motion blur):
+  // A frame with depth but fewer than min_frame_keypoints keypoints, or
+  // without an accepted keypoint match to an earlier chunk frame, is aligned
+  // to the nearest earlier placed frame of its chunk, starting from that
+  // frame's pose. It is placed when ICP converges with at least
+  // icp.min_inliers inliers and the dense check (verify_*) passes; the pair
+  // then joins the local solve with icp_correspondences sparse
+  // correspondences (grid points of the frame's dense cache and their ICP
+  // positions) and a dense pair. false: such frames are invalid.
+  bool icp_fallback = true;
+  int icp_correspondences = 64;
+  // Chunk verification also aligns every frame by ICP to the frame it is
+  // checked against, starting from the optimised relative pose; the frame
+  // fails when ICP converges somewhere farther than these (ICP that does not
+  // converge is no evidence either way).
+  bool icp_verify = true;
+  double icp_verify_max_translation = 0.03;  // metres
+  double icp_verify_max_rotation_deg = 3.0;  // degrees
+  // The ICP itself (config section "icp" under bundling:, keys as
+  // IcpOptions). Defaults for the 80x60 cache: 2 levels, 10 + 10
+  // iterations, 1 thread per alignment (chunks run frames in parallel).
+  IcpOptions icp;
 
   LevelOptions local;
   LevelOptions global;

@@ -12,13 +12,14 @@ namespace bundle {
 namespace {
 
 // A short synthetic loop at 320x240 (fast enough for a unit test).
-std::unique_ptr<SyntheticSequence> MakeSequence(int num_frames,
-                                                bool noise = false) {
+std::unique_ptr<SyntheticSequence> MakeSequence(
+    int num_frames, bool noise = false,
+    TrajectoryPreset trajectory = TrajectoryPreset::kSweep) {
   SyntheticSequenceOptions options;
   options.num_frames = num_frames;
   options.camera = options.camera.Scaled(320, 240);
   options.sensor = noise ? SensorOptions::Kinect() : SensorOptions::None();
-  options.trajectory.preset = TrajectoryPreset::kSweep;
+  options.trajectory.preset = trajectory;
   StatusOr<std::unique_ptr<SyntheticSequence>> s =
       SyntheticSequence::Create(options);
   EXPECT_TRUE(s.ok()) << s.status().message();
@@ -64,6 +65,72 @@ class BlankDepthReader : public SequenceReader {
   const SequenceReader* base_;
   int blank_;
 };
+
+// Wraps a reader and paints the colour of frames [first, last] one flat
+// grey: no keypoints there, the depth is untouched (a textureless wall).
+class BlankColorReader : public SequenceReader {
+ public:
+  BlankColorReader(const SequenceReader* base, int first, int last)
+      : base_(base), first_(first), last_(last) {}
+  const SequenceInfo& info() const override { return base_->info(); }
+  int NumFrames() const override { return base_->NumFrames(); }
+  const FrameInfo& Frame(int index) const override {
+    return base_->Frame(index);
+  }
+  StatusOr<RgbdFrame> ReadFrame(int index) const override {
+    StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
+    if (frame.ok() && index >= first_ && index <= last_) {
+      frame->color.setTo(cv::Scalar(128, 128, 128));
+    }
+    return frame;
+  }
+
+ private:
+  const SequenceReader* base_;
+  int first_;
+  int last_;
+};
+
+// Wraps a reader and serves frame `from` of `other` in place of frame `at`
+// (a frame from elsewhere in the middle of a chunk; timestamps and ground
+// truth stay those of `at`).
+class SwapFrameReader : public SequenceReader {
+ public:
+  SwapFrameReader(const SequenceReader* base, int at,
+                  const SequenceReader* other, int from)
+      : base_(base), at_(at), other_(other), from_(from) {}
+  const SequenceInfo& info() const override { return base_->info(); }
+  int NumFrames() const override { return base_->NumFrames(); }
+  const FrameInfo& Frame(int index) const override {
+    return base_->Frame(index);
+  }
+  StatusOr<RgbdFrame> ReadFrame(int index) const override {
+    if (index != at_) return base_->ReadFrame(index);
+    StatusOr<RgbdFrame> frame = other_->ReadFrame(from_);
+    if (frame.ok()) frame->info = base_->Frame(index);
+    return frame;
+  }
+
+ private:
+  const SequenceReader* base_;
+  int at_;
+  const SequenceReader* other_;
+  int from_;
+};
+
+// Largest position error of the valid frames after the ATE alignment of
+// frames 0..n-1, metres.
+double MaxPositionError(const SequenceReader& reader,
+                        const BundlingResult& result) {
+  Trajectory gt, est;
+  for (const FrameResult& f : result.frames) {
+    gt.push_back({f.timestamp, *reader.Frame(f.index).world_from_cam_gt, true});
+    est.push_back({f.timestamp, f.world_from_cam, f.valid});
+  }
+  StatusOr<AteResult> ate = ComputeAte(gt, est);
+  EXPECT_TRUE(ate.ok()) << ate.status().message();
+  return ate.ok() ? ate->translation.max : 1e9;
+}
 
 TEST(Bundler, RecoversSyntheticTrajectoryAcrossChunks) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
@@ -120,6 +187,90 @@ TEST(Bundler, FrameWithoutDepthIsReportedInvalidAndRunGoesOn) {
     if (i != 4) EXPECT_TRUE(result->frames[i].valid) << i;
   }
   EXPECT_LT(AteRmse(reader, *result), 0.01);
+}
+
+TEST(Bundler, IcpPlacesFramesWithoutKeypoints) {
+  const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
+  const BlankColorReader reader(sequence.get(), 4, 7);
+  BundlingOptions options = TestOptions();
+  // A flat grey frame next to textured ones is colour-inconsistent, which a
+  // real textureless wall seen from two poses is not: check geometry only.
+  options.front_end.filters.dense_max_color_diff = 1.0;
+
+  options.icp_fallback = false;
+  StatusOr<BundlingResult> off = RunBundling(reader, options, {0, false});
+  ASSERT_TRUE(off.ok()) << off.status().message();
+  EXPECT_EQ(off->num_invalid_frames, 4);
+  for (int i = 4; i <= 7; ++i) {
+    EXPECT_FALSE(off->frames[i].valid) << i;
+    EXPECT_NE(off->frames[i].reason.find("too few features"), std::string::npos)
+        << off->frames[i].reason;
+  }
+  EXPECT_EQ(off->chunks[0].num_icp_fallback, 0);
+
+  options.icp_fallback = true;
+  StatusOr<BundlingResult> on = RunBundling(reader, options, {0, false});
+  ASSERT_TRUE(on.ok()) << on.status().message();
+  EXPECT_EQ(on->num_invalid_frames, 0);
+  EXPECT_EQ(on->chunks[0].num_icp_fallback, 4);
+  EXPECT_EQ(on->chunks[0].solution, "optimised") << on->chunks[0].message;
+  const double max_error = MaxPositionError(reader, *on);
+  std::cout << "ICP fallback: max position error " << max_error * 100.0
+            << " cm, ATE " << AteRmse(reader, *on) * 100.0 << " cm\n";
+  EXPECT_LT(max_error, 0.015);
+}
+
+TEST(Bundler, TexturelessSequenceIsPlacedByIcpAlone) {
+  const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(12);
+  const BlankColorReader reader(sequence.get(), 0, 11);
+  StatusOr<BundlingResult> result =
+      RunBundling(reader, TestOptions(), {0, false});
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_EQ(result->num_invalid_frames, 0);
+  EXPECT_EQ(result->chunks[0].num_keyframe_features, 0);
+  EXPECT_EQ(result->chunks[0].num_icp_fallback, 10);
+  const double max_error = MaxPositionError(reader, *result);
+  std::cout << "ICP only: max position error " << max_error * 100.0 << " cm\n";
+  EXPECT_LT(max_error, 0.02);
+}
+
+TEST(Bundler, FrameFromElsewhereFailsAndIsReported) {
+  const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
+  // Frame 5 shows the far side of the room (the loop's frame 30 of 60): it
+  // matches nothing in its chunk, and the ICP fallback's pose fails the
+  // dense check.
+  const std::unique_ptr<SyntheticSequence> loop =
+      MakeSequence(60, false, TrajectoryPreset::kLoop);
+  const SwapFrameReader reader(sequence.get(), 5, loop.get(), 30);
+  StatusOr<BundlingResult> result =
+      RunBundling(reader, TestOptions(), {0, false});
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  EXPECT_FALSE(result->frames[5].valid);
+  EXPECT_NE(result->frames[5].reason.find("ICP fallback"), std::string::npos)
+      << result->frames[5].reason;
+  EXPECT_EQ(result->num_invalid_frames, 1);
+  EXPECT_LT(MaxPositionError(reader, *result), 0.02);
+}
+
+TEST(Bundler, ChunkFailingVerificationIsReportedNotPlaced) {
+  const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(11);
+  BundlingOptions options = TestOptions();
+  // No pose can be this consistent: every frame after the anchor fails the
+  // dense check in both the optimised and the chained solution.
+  options.verify_max_error = 1e-6;
+  StatusOr<BundlingResult> result = RunBundling(*sequence, options, {0, false});
+  ASSERT_TRUE(result.ok()) << result.status().message();
+  const ChunkSummary& chunk = result->chunks[0];
+  EXPECT_NE(chunk.message.find("verification"), std::string::npos)
+      << chunk.message;
+  EXPECT_EQ(chunk.num_valid_frames, 1);
+  EXPECT_TRUE(result->frames[0].valid);
+  for (int i = 1; i < 11; ++i) {
+    EXPECT_FALSE(result->frames[i].valid) << i;
+    EXPECT_NE(result->frames[i].reason.find("chunk verification"),
+              std::string::npos)
+        << result->frames[i].reason;
+  }
 }
 
 TEST(Bundler, MaxFramesAndEmptyInput) {
