@@ -76,7 +76,7 @@ float Bilinear(const cv::Mat& image, int x0, int y0, double ax, double ay) {
                             ay * ((1 - ax) * r1[x0] + ax * r1[x0 + 1]));
 }
 
-class ProjectiveTarget : public Target {
+class ProjectiveTarget final : public Target {
  public:
   ProjectiveTarget(const IcpLevel& level, int border)
       : level_(level), border_(border) {}
@@ -88,8 +88,9 @@ class ProjectiveTarget : public Target {
     const double v = cam.fy * p.y() / p.z() + cam.cy;
     if (!(u > -0.5 && v > -0.5 && u < cam.width - 0.5 && v < cam.height - 0.5))
       return false;
-    const int ui = static_cast<int>(std::lround(u));
-    const int vi = static_cast<int>(std::lround(v));
+    // u, v > -0.5: truncation of u + 0.5 rounds to nearest like lround.
+    const int ui = static_cast<int>(u + 0.5);
+    const int vi = static_cast<int>(v + 0.5);
     if (ui < border_ || vi < border_ || ui >= cam.width - border_ ||
         vi >= cam.height - border_) {
       return false;
@@ -131,7 +132,7 @@ class ProjectiveTarget : public Target {
   int border_;
 };
 
-class NearestNeighborTarget : public Target {
+class NearestNeighborTarget final : public Target {
  public:
   explicit NearestNeighborTarget(const IcpPointCloud& cloud)
       : cloud_(cloud), data_(3 * cloud.points.size()) {
@@ -166,17 +167,22 @@ class NearestNeighborTarget : public Target {
   std::unique_ptr<Index> index_;
 };
 
-// The normal equations of one iteration.
+// The normal equations of one iteration (H upper triangle while summing).
 struct NormalEquations {
   Matrix6d H = Matrix6d::Zero();
   Vector6d b = Vector6d::Zero();
   double cost = 0;          // sum of squared weighted residuals
-  double geometric_sq = 0;  // sum of squared geometric residuals
+  double geometric_sq = 0;  // sum of squared point-to-plane residuals
+  Vector3d center_sum = Vector3d::Zero();  // sum of (p + q) / 2
   int64_t count = 0;
 
+  // H += J J^T (upper triangle), b += J r.
   void Add(const Vector6d& J, double r) {
-    H.selfadjointView<Eigen::Upper>().rankUpdate(J);
-    b += J * r;
+    for (int i = 0; i < 6; ++i) {
+      const double Ji = J[i];
+      for (int j = i; j < 6; ++j) H(i, j) += Ji * J[j];
+      b[i] += Ji * r;
+    }
     cost += r * r;
   }
   NormalEquations& operator+=(const NormalEquations& o) {
@@ -184,60 +190,62 @@ struct NormalEquations {
     b += o.b;
     cost += o.cost;
     geometric_sq += o.geometric_sq;
+    center_sum += o.center_sum;
     count += o.count;
     return *this;
   }
 };
 
-// Gathers the rows of the point-to-plane (symmetric = false) or symmetric
-// energy. `center`: the symmetric linearisation's origin.
-NormalEquations BuildNormalEquations(const std::vector<Pair>& pairs,
-                                     bool symmetric, const Vector3d& center,
-                                     double color_weight, int num_threads) {
-  NormalEquations sum = ParallelReduce(
-      0, static_cast<int64_t>(pairs.size()), kBlockSize, num_threads,
-      NormalEquations(),
-      [&](int64_t begin, int64_t end) {
-        NormalEquations part;
-        for (int64_t i = begin; i < end; ++i) {
-          const Pair& pair = pairs[i];
-          if (!pair.valid) continue;
-          Vector6d J;
-          double r;
-          if (symmetric) {
-            const Vector3d n = pair.n_p + pair.n_q;
-            r = (pair.p - pair.q).dot(n);
-            J.head<3>() = ((pair.p - center) + (pair.q - center)).cross(n);
-            J.tail<3>() = n;
-          } else {
-            r = (pair.p - pair.q).dot(pair.n_q);
-            J.head<3>() = pair.p.cross(pair.n_q);
-            J.tail<3>() = pair.n_q;
-          }
-          part.Add(J, r);
-          const double plane = (pair.p - pair.q).dot(pair.n_q);
-          part.geometric_sq += plane * plane;
-          ++part.count;
-          if (pair.has_color && color_weight > 0) {
-            const Vector3d& g = pair.color_gradient;
-            Vector6d Jc;
-            // Symmetric: M x ~ x + 2 a x (x - c) + t to first order.
-            Jc.head<3>() = symmetric
-                               ? Vector3d(2.0 * (pair.p - center).cross(g))
-                               : Vector3d(pair.p.cross(g));
-            Jc.tail<3>() = g;
-            part.Add(color_weight * Jc, color_weight * pair.color_residual);
-          }
-        }
-        part.H.triangularView<Eigen::StrictlyLower>() =
-            part.H.transpose().triangularView<Eigen::StrictlyLower>();
-        return part;
-      },
-      [](NormalEquations a, const NormalEquations& b) {
-        a += b;
-        return a;
-      });
-  return sum;
+// Adds the rows of one pair: the point-to-plane (symmetric = false) or the
+// symmetric residual and the colour residual. Symmetric rows are linearised
+// about the origin; CenterSymmetric moves them to the pairs' centroid.
+inline void AddPairRows(const Pair& pair, bool symmetric, double color_weight,
+                        NormalEquations* eq) {
+  Vector6d J;
+  double r;
+  const double plane = (pair.p - pair.q).dot(pair.n_q);
+  if (symmetric) {
+    const Vector3d n = pair.n_p + pair.n_q;
+    r = (pair.p - pair.q).dot(n);
+    J.head<3>() = (pair.p + pair.q).cross(n);
+    J.tail<3>() = n;
+    eq->center_sum += 0.5 * (pair.p + pair.q);
+  } else {
+    r = plane;
+    J.head<3>() = pair.p.cross(pair.n_q);
+    J.tail<3>() = pair.n_q;
+  }
+  eq->Add(J, r);
+  eq->geometric_sq += plane * plane;
+  ++eq->count;
+  if (pair.has_color && color_weight > 0) {
+    const Vector3d& g = pair.color_gradient;
+    Vector6d Jc;
+    // Symmetric: M x ~ x + 2 a x (x - c) + t to first order.
+    Jc.head<3>() =
+        symmetric ? Vector3d(2.0 * pair.p.cross(g)) : Vector3d(pair.p.cross(g));
+    Jc.tail<3>() = g;
+    eq->Add(color_weight * Jc, color_weight * pair.color_residual);
+  }
+}
+
+// Mirrors H's upper triangle.
+void Symmetrize(NormalEquations* eq) {
+  eq->H.triangularView<Eigen::StrictlyLower>() =
+      eq->H.transpose().triangularView<Eigen::StrictlyLower>();
+}
+
+// The symmetric rows about the origin, J = [u; v], moved to the centre c:
+// [u - 2 c x v; v] = A J with A = [I, -2 [c]x; 0, I], so H <- A H A^T and
+// b <- A b. Returns c.
+Vector3d CenterSymmetric(NormalEquations* eq) {
+  if (eq->count == 0) return Vector3d::Zero();
+  const Vector3d center = eq->center_sum / static_cast<double>(eq->count);
+  Matrix6d A = Matrix6d::Identity();
+  A.block<3, 3>(0, 3) = -2.0 * Skew(center);
+  eq->H = A * eq->H * A.transpose();
+  eq->b = A * eq->b;
+  return center;
 }
 
 // Solves H x = -b over the eigen-directions that are constrained.
@@ -283,6 +291,8 @@ Pose3d SymmetricIncrement(const Vector6d& x, const Vector3d& center) {
 struct LevelInput {
   const std::vector<Sample>* samples;
   const Target* target;
+  // The same target when it is projective (the inlined fast path).
+  const ProjectiveTarget* projective;
   bool use_color;
   int max_iterations;
 };
@@ -291,49 +301,42 @@ class Aligner {
  public:
   explicit Aligner(const IcpOptions& options) : options_(options) {
     cos_max_angle_ = std::cos(options.max_normal_angle_deg * M_PI / 180.0);
+    check_color_ = options.max_color_difference < 1.0;
+    angle_check_ = options.max_normal_angle_deg < 180.0;
   }
 
-  // Associates and rejects; returns the number of kept pairs.
+  // Whether an iteration can gather its normal equations while associating,
+  // without storing the pairs (no median over all pairs, a linear metric).
+  bool Fused() const {
+    return options_.median_rejection_factor == 0 &&
+           (options_.metric == IcpMetric::kPointToPlane ||
+            options_.metric == IcpMetric::kSymmetric);
+  }
+
+  // Associates and rejects into *pairs (one per sample); returns the number
+  // of kept pairs.
   int Associate(const LevelInput& in, const Pose3d& T,
                 std::vector<Pair>* pairs) const {
     const std::vector<Sample>& samples = *in.samples;
-    pairs->assign(samples.size(), Pair());
+    pairs->resize(samples.size());
     const Eigen::Matrix3d R = T.RotationMatrix();
-    const bool check_color = options_.max_color_difference < 1.0;
-    const bool angle_check = options_.max_normal_angle_deg < 180.0;
-    ParallelForBlocks(
-        0, static_cast<int64_t>(samples.size()), kBlockSize,
-        options_.num_threads, [&](int64_t begin, int64_t end, int64_t) {
-          for (int64_t i = begin; i < end; ++i) {
-            const Sample& s = samples[i];
-            Pair& pair = (*pairs)[i];
-            pair.source_point = s.point;
-            pair.p = T * s.point;
-            pair.n_p = R * s.normal;
-            if (!in.target->Find(pair.p, &pair.q, &pair.n_q)) continue;
-            pair.distance = (pair.p - pair.q).norm();
-            if (pair.distance > options_.max_distance) continue;
-            if (angle_check && pair.n_p.dot(pair.n_q) < cos_max_angle_) {
-              continue;
-            }
-            if ((in.use_color || check_color) && std::isfinite(s.intensity)) {
-              double value;
-              Vector3d gradient;
-              if (in.target->Intensity(pair.p, &value, &gradient)) {
-                const double diff = value - s.intensity;
-                if (check_color &&
-                    std::abs(diff) > options_.max_color_difference)
-                  continue;
-                pair.has_color = in.use_color;
-                pair.color_residual = diff;
-                pair.color_gradient = gradient;
-              }
-            }
-            pair.valid = true;
-          }
-        });
-    std::vector<double> distances;
-    distances.reserve(pairs->size());
+    const Vector3d t = T.translation();
+    auto run = [&](const auto& target) {
+      ParallelForBlocks(0, static_cast<int64_t>(samples.size()), kBlockSize,
+                        options_.num_threads,
+                        [&](int64_t begin, int64_t end, int64_t) {
+                          for (int64_t i = begin; i < end; ++i) {
+                            Match(in, samples[i], target, R, t, &(*pairs)[i]);
+                          }
+                        });
+    };
+    if (in.projective != nullptr) {
+      run(*in.projective);
+    } else {
+      run(*in.target);
+    }
+    std::vector<double>& distances = distances_;
+    distances.clear();
     for (const Pair& pair : *pairs) {
       if (pair.valid) distances.push_back(pair.distance);
     }
@@ -352,6 +355,41 @@ class Aligner {
     return static_cast<int>(distances.size());
   }
 
+  // Associates, rejects and sums the normal equations in one pass (Fused()),
+  // symmetric rows already moved to the pairs' centre (*center).
+  NormalEquations AssociateAndSum(const LevelInput& in, const Pose3d& T,
+                                  Vector3d* center) const {
+    const std::vector<Sample>& samples = *in.samples;
+    const Eigen::Matrix3d R = T.RotationMatrix();
+    const Vector3d t = T.translation();
+    const bool symmetric = options_.metric == IcpMetric::kSymmetric;
+    const double color_weight = options_.color_weight;
+    auto run = [&](const auto& target) {
+      return ParallelReduce(
+          0, static_cast<int64_t>(samples.size()), kBlockSize,
+          options_.num_threads, NormalEquations(),
+          [&](int64_t begin, int64_t end) {
+            NormalEquations part;
+            Pair pair;
+            for (int64_t i = begin; i < end; ++i) {
+              if (Match(in, samples[i], target, R, t, &pair)) {
+                AddPairRows(pair, symmetric, color_weight, &part);
+              }
+            }
+            return part;
+          },
+          [](NormalEquations a, const NormalEquations& b) {
+            a += b;
+            return a;
+          });
+    };
+    NormalEquations eq =
+        in.projective != nullptr ? run(*in.projective) : run(*in.target);
+    Symmetrize(&eq);
+    *center = symmetric ? CenterSymmetric(&eq) : Vector3d::Zero();
+    return eq;
+  }
+
   static double Rms(const std::vector<Pair>& pairs, bool point_distance) {
     double sum = 0;
     int64_t n = 0;
@@ -363,6 +401,17 @@ class Aligner {
       ++n;
     }
     return n > 0 ? std::sqrt(sum / n) : 0.0;
+  }
+
+  // The increment of a linear metric from its normal equations.
+  Pose3d Solve(const NormalEquations& eq, const Vector3d& center,
+               IcpLevelSummary* summary) const {
+    const Vector6d x = SolveTruncated(
+        eq.H, eq.b, options_.degenerate_eigenvalue_ratio,
+        &summary->eigenvalue_ratio, &summary->num_degenerate_directions);
+    return options_.metric == IcpMetric::kSymmetric
+               ? SymmetricIncrement(x, center)
+               : IncrementFromTangent(x);
   }
 
   // One update from the current pairs; false when no step could be made.
@@ -395,39 +444,28 @@ class Aligner {
       }
       case IcpMetric::kPointToPlane:
       case IcpMetric::kSymmetric: {
-        const bool symmetric = options_.metric == IcpMetric::kSymmetric;
+        NormalEquations eq =
+            SumPairs(pairs, options_.metric == IcpMetric::kSymmetric,
+                     options_.color_weight);
         Vector3d center = Vector3d::Zero();
-        if (symmetric) {
-          int64_t n = 0;
-          for (const Pair& pair : pairs) {
-            if (!pair.valid) continue;
-            center += 0.5 * (pair.p + pair.q);
-            ++n;
-          }
-          if (n > 0) center /= static_cast<double>(n);
+        if (options_.metric == IcpMetric::kSymmetric) {
+          center = CenterSymmetric(&eq);
         }
-        const NormalEquations eq =
-            BuildNormalEquations(pairs, symmetric, center,
-                                 options_.color_weight, options_.num_threads);
-        const Vector6d x = SolveTruncated(
-            eq.H, eq.b, options_.degenerate_eigenvalue_ratio,
-            &summary->eigenvalue_ratio, &summary->num_degenerate_directions);
-        *increment =
-            symmetric ? SymmetricIncrement(x, center) : IncrementFromTangent(x);
+        *increment = Solve(eq, center, summary);
         break;
       }
       case IcpMetric::kPointToPlaneLm: {
         const Pose3d start = *T;
         Pose3d current = *T;
-        std::vector<Pair> work = pairs;
+        std::vector<Pair>& work = lm_pairs_;
+        work = pairs;
         double cost = PlaneCost(work, current);
         double lambda = options_.lm_initial_lambda;
         for (int step = 0; step < options_.lm_steps_per_iteration; ++step) {
           for (Pair& pair : work) {
             if (pair.valid) pair.p = current * pair.source_point;
           }
-          const NormalEquations eq = BuildNormalEquations(
-              work, false, Vector3d::Zero(), 0.0, options_.num_threads);
+          const NormalEquations eq = SumPairs(work, false, 0.0);
           Matrix6d damped = eq.H;
           damped.diagonal() += lambda * eq.H.diagonal();
           const Vector6d x = SolveTruncated(
@@ -451,21 +489,29 @@ class Aligner {
         break;
       }
     }
-    *T = *increment * *T;
-    T->rotation().normalize();
     return true;
   }
 
   // Runs up to in.max_iterations associations and updates.
   bool RunLevel(const LevelInput& in, Pose3d* T, IcpLevelSummary* summary,
                 std::string* failure) const {
-    std::vector<Pair> pairs;
+    std::vector<Pair>& pairs = pairs_;
     summary->num_samples = static_cast<int>(in.samples->size());
     for (int iteration = 0; iteration < in.max_iterations; ++iteration) {
-      const int inliers = Associate(in, *T, &pairs);
+      NormalEquations eq;
+      Vector3d center = Vector3d::Zero();
+      int inliers = 0;
+      double rms = 0;
+      if (Fused()) {
+        eq = AssociateAndSum(in, *T, &center);
+        inliers = static_cast<int>(eq.count);
+        rms = inliers > 0 ? std::sqrt(eq.geometric_sq / inliers) : 0.0;
+      } else {
+        inliers = Associate(in, *T, &pairs);
+        rms = Rms(pairs, PointDistance());
+      }
       summary->iterations = iteration + 1;
       summary->num_inliers = inliers;
-      const double rms = Rms(pairs, PointDistance());
       if (iteration == 0) summary->initial_rms = rms;
       summary->final_rms = rms;
       if (inliers < options_.min_inliers) {
@@ -477,10 +523,14 @@ class Aligner {
         return false;
       }
       Pose3d increment;
-      if (!Step(pairs, T, &increment, summary)) {
+      if (Fused()) {
+        increment = Solve(eq, center, summary);
+      } else if (!Step(pairs, T, &increment, summary)) {
         summary->converged = true;  // degenerate: no further step possible
         return true;
       }
+      *T = increment * *T;
+      T->rotation().normalize();
       if (RotationAngle(increment) < options_.min_rotation_step &&
           increment.translation().norm() < options_.min_translation_step) {
         summary->converged = true;
@@ -493,12 +543,75 @@ class Aligner {
   // Final association at the result, for the summary.
   void Evaluate(const LevelInput& in, const Pose3d& T, int* inliers,
                 double* rms) const {
-    std::vector<Pair> pairs;
+    if (Fused()) {
+      Vector3d center;
+      const NormalEquations eq = AssociateAndSum(in, T, &center);
+      *inliers = static_cast<int>(eq.count);
+      *rms = eq.count > 0 ? std::sqrt(eq.geometric_sq / eq.count) : 0.0;
+      return;
+    }
+    std::vector<Pair>& pairs = pairs_;
     *inliers = Associate(in, T, &pairs);
     *rms = Rms(pairs, PointDistance());
   }
 
  private:
+  // Transforms a sample by (R, t), finds its partner and applies the
+  // rejection tests; false (and pair->valid = false) when rejected.
+  template <typename TargetType>
+  bool Match(const LevelInput& in, const Sample& s, const TargetType& target,
+             const Eigen::Matrix3d& R, const Vector3d& t, Pair* pair) const {
+    pair->valid = false;
+    pair->has_color = false;
+    pair->source_point = s.point;
+    pair->p = R * s.point + t;
+    pair->n_p = R * s.normal;
+    if (!target.Find(pair->p, &pair->q, &pair->n_q)) return false;
+    pair->distance = (pair->p - pair->q).norm();
+    if (pair->distance > options_.max_distance) return false;
+    if (angle_check_ && pair->n_p.dot(pair->n_q) < cos_max_angle_) {
+      return false;
+    }
+    if ((in.use_color || check_color_) && std::isfinite(s.intensity)) {
+      double value;
+      Vector3d gradient;
+      if (target.Intensity(pair->p, &value, &gradient)) {
+        const double diff = value - s.intensity;
+        if (check_color_ && std::abs(diff) > options_.max_color_difference) {
+          return false;
+        }
+        pair->has_color = in.use_color;
+        pair->color_residual = diff;
+        pair->color_gradient = gradient;
+      }
+    }
+    pair->valid = true;
+    return true;
+  }
+
+  // The normal equations of stored pairs (symmetric rows about the origin).
+  NormalEquations SumPairs(const std::vector<Pair>& pairs, bool symmetric,
+                           double color_weight) const {
+    NormalEquations eq = ParallelReduce(
+        0, static_cast<int64_t>(pairs.size()), kBlockSize, options_.num_threads,
+        NormalEquations(),
+        [&](int64_t begin, int64_t end) {
+          NormalEquations part;
+          for (int64_t i = begin; i < end; ++i) {
+            if (pairs[i].valid) {
+              AddPairRows(pairs[i], symmetric, color_weight, &part);
+            }
+          }
+          return part;
+        },
+        [](NormalEquations a, const NormalEquations& b) {
+          a += b;
+          return a;
+        });
+    Symmetrize(&eq);
+    return eq;
+  }
+
   // Whether the residual is the distance to the partner point itself.
   bool PointDistance() const {
     return options_.metric == IcpMetric::kPointToPoint &&
@@ -517,6 +630,12 @@ class Aligner {
 
   const IcpOptions& options_;
   double cos_max_angle_;
+  bool check_color_;
+  bool angle_check_;
+  // Scratch reused by every iteration and level (one Aligner per call).
+  mutable std::vector<Pair> pairs_;
+  mutable std::vector<Pair> lm_pairs_;
+  mutable std::vector<double> distances_;
 };
 
 // The valid points of a level with pixel positions and intensities.
@@ -524,6 +643,11 @@ void CollectLevel(const IcpLevel& level, std::vector<Vector3d>* points,
                   std::vector<Vector3d>* normals,
                   std::vector<Eigen::Vector2i>* pixels,
                   std::vector<double>* intensities) {
+  const size_t size = level.vertices.total();
+  points->reserve(size);
+  normals->reserve(size);
+  if (pixels != nullptr) pixels->reserve(size);
+  if (intensities != nullptr) intensities->reserve(size);
   for (int v = 0; v < level.vertices.rows; ++v) {
     const cv::Vec3f* vrow = level.vertices.ptr<cv::Vec3f>(v);
     const cv::Vec3f* nrow = level.normals.ptr<cv::Vec3f>(v);
@@ -1066,7 +1190,11 @@ StatusOr<IcpSummary> AlignFrames(const IcpFrame& source, const IcpFrame& target,
       Finish(timer, &summary);
       return summary;
     }
-    const LevelInput input{&samples, tgt.get(), use_color,
+    const ProjectiveTarget* projective =
+        options.association == IcpAssociation::kProjective
+            ? static_cast<const ProjectiveTarget*>(tgt.get())
+            : nullptr;
+    const LevelInput input{&samples, tgt.get(), projective, use_color,
                            options.iterations_per_level[l]};
     std::string failure;
     const bool ok = aligner.RunLevel(input, &T, &level, &failure);
@@ -1135,7 +1263,8 @@ StatusOr<IcpSummary> AlignPointClouds(const IcpPointCloud& source,
     return summary;
   }
   const NearestNeighborTarget tgt(target);
-  const LevelInput input{&samples, &tgt, false, one.iterations_per_level[0]};
+  const LevelInput input{&samples, &tgt, nullptr, false,
+                         one.iterations_per_level[0]};
   Pose3d T = *target_from_source;
   std::string failure;
   const bool ok = aligner.RunLevel(input, &T, &level, &failure);
