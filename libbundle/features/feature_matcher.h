@@ -1,11 +1,12 @@
-// Descriptor matching between two frames with FLANN (C++ API): a kd-tree
-// for SIFT (L2) and LSH for ORB (Hamming), Lowe's ratio test, an optional
-// mutual (cross) check, and at most `max_num_matches` matches kept by
+// Descriptor matching between two frames: exact brute force for SIFT (L2)
+// and FLANN's LSH (or a linear scan) for ORB (Hamming), Lowe's ratio test, an
+// optional mutual (cross) check, and at most `max_num_matches` matches kept by
 // descriptor distance (BundleFusion keeps 128 raw matches per pair).
 //
 // Determinism:
-//   - SIFT: flann::KDTreeSingleIndex searched with eps = 0 is *exact* (the
-//     same neighbours as a linear scan) and builds without randomness.
+//   - SIFT: exact brute force (the same neighbours as a linear scan; dot
+//     products by one matrix product per block of queries, candidates
+//     re-ranked by the summed distance), no randomness.
 //   - ORB with `hamming_index = kLinear`: exact linear scan, deterministic.
 //   - ORB with `hamming_index = kLsh`: approximate. Debian's FLANN 1.9.2
 //     seeds its LSH hash tables from std::random_device (lsh_table.h), which
