@@ -39,7 +39,14 @@ bool TrackerOptions::Validate(std::string* error) const {
   if (!depth.Validate(error, "tracking.depth")) return false;
   if (!icp.Validate(error, "tracking.icp")) return false;
   if (!tsdf.Validate(error)) return false;
-  if (!raycast.Validate(error)) return false;
+  if (!raycast.Validate(error)) {
+    // RaycastOptions names its keys "raycast.<field>"; here they are
+    // tracking.raycast.<field>.
+    if (error != nullptr && error->rfind("raycast.", 0) == 0) {
+      *error = "tracking." + *error;
+    }
+    return false;
+  }
   if (downsample_levels < 0) {
     return fail("tracking.downsample_levels = " +
                 std::to_string(downsample_levels) + "; must be >= 0");
@@ -54,6 +61,11 @@ bool TrackerOptions::Validate(std::string* error) const {
     out << "tracking.max_rotation_deg = " << max_rotation_deg
         << "; must be > 0";
     return fail(out.str());
+  }
+  if (max_consecutive_lost < 0) {
+    return fail("tracking.max_consecutive_lost = " +
+                std::to_string(max_consecutive_lost) +
+                "; must be >= 0 (0 = never stop)");
   }
   return true;
 }
@@ -175,10 +187,21 @@ StatusOr<TrackedFrame> Tracker::Track(const cv::Mat& depth,
   result.message = why.str();
   if (!result.message.empty()) {
     result.valid = false;
+    result.consecutive_lost = ++consecutive_lost_;
+    if (options_.max_consecutive_lost > 0 &&
+        consecutive_lost_ >= options_.max_consecutive_lost) {
+      result.stop = true;
+      result.message += "; " + std::to_string(consecutive_lost_) +
+                        " frames lost in a row (tracking.max_consecutive_lost"
+                        " = " +
+                        std::to_string(options_.max_consecutive_lost) +
+                        "): cannot recover from the last good pose";
+    }
     result.seconds = timer.ElapsedSeconds();
     return result;
   }
   result.valid = true;
+  consecutive_lost_ = 0;
   result.world_from_cam = world_from_reference_ * reference_from_cam;
   result.world_from_cam.rotation().normalize();
   BUNDLE_RETURN_IF_ERROR(integrate(result.world_from_cam));

@@ -61,9 +61,13 @@ struct TrackerOptions {
   // degrees; > 0).
   double max_translation = 0.3;
   double max_rotation_deg = 30.0;
+  // After this many lost frames in a row the run should stop: the camera has
+  // moved too far from the last good pose to find it again (TrackedFrame::
+  // stop is set); >= 0, 0 = never stop.
+  int max_consecutive_lost = 30;
 
   // Checks the children too; keys "tracking.<field>", "tracking.icp.<field>",
-  // "tsdf.<field>", "raycast.<field>", "tracking.depth.<field>".
+  // "tsdf.<field>", "tracking.raycast.<field>", "tracking.depth.<field>".
   bool Validate(std::string* error) const;
 };
 
@@ -74,7 +78,12 @@ struct TrackedFrame {
   IcpSummary icp;         // empty for the first frame
   bool first = false;     // the frame that set the world frame
   std::string message;    // why the frame was lost, when it was
-  double seconds = 0;     // total time of Track()
+  // Lost frames in a row up to and including this one (0 when valid).
+  int consecutive_lost = 0;
+  // consecutive_lost reached options.max_consecutive_lost: the caller should
+  // stop (message says so).
+  bool stop = false;
+  double seconds = 0;  // total time of Track()
   double icp_seconds = 0;
   double raycast_seconds = 0;
   double integrate_seconds = 0;
@@ -108,6 +117,7 @@ class Tracker {
   Pose3d last_motion_;           // reference_from_previous reference
   IcpFrame reference_;           // frame_to_frame: the last good frame
   int num_frames_ = 0;
+  int consecutive_lost_ = 0;
 };
 
 }  // namespace bundle

@@ -95,6 +95,51 @@ TEST(Tracker, LosesFrameWithoutDepthAndRecovers) {
   EXPECT_FALSE(tracker.Track(cv::Mat(10, 10, CV_32FC1), cv::Mat()).ok());
 }
 
+TEST(Tracker, StopsAfterMaxConsecutiveLostAndCountsResetOnSuccess) {
+  const CameraIntrinsics camera = testing::TestCamera(160, 120);
+  const testing::HeightField scene = testing::BumpyScene();
+  TrackerOptions options = FastOptions(TrackingMode::kFrameToModel);
+  options.max_consecutive_lost = 3;
+  Tracker tracker(options, camera);
+  cv::Mat depth, color;
+  testing::RenderHeightField(scene, camera, Pose3d(), &depth, &color);
+  ASSERT_TRUE(tracker.Track(depth, color).ok());
+  const cv::Mat no_depth =
+      cv::Mat::zeros(camera.height, camera.width, CV_32FC1);
+  auto lose = [&](int expected_count, bool expected_stop) {
+    StatusOr<TrackedFrame> lost = tracker.Track(no_depth, color);
+    ASSERT_TRUE(lost.ok());
+    EXPECT_FALSE(lost->valid);
+    EXPECT_EQ(lost->consecutive_lost, expected_count);
+    EXPECT_EQ(lost->stop, expected_stop) << lost->message;
+    if (expected_stop) {
+      EXPECT_NE(lost->message.find("3 frames lost in a row "
+                                   "(tracking.max_consecutive_lost = 3)"),
+                std::string::npos)
+          << lost->message;
+    }
+  };
+  lose(1, false);
+  lose(2, false);
+  StatusOr<TrackedFrame> good = tracker.Track(depth, color);
+  ASSERT_TRUE(good.ok());
+  EXPECT_TRUE(good->valid) << good->message;
+  EXPECT_EQ(good->consecutive_lost, 0);
+  lose(1, false);
+  lose(2, false);
+  lose(3, true);
+  // 0 never stops.
+  options.max_consecutive_lost = 0;
+  Tracker patient(options, camera);
+  ASSERT_TRUE(patient.Track(depth, color).ok());
+  for (int i = 0; i < 5; ++i) {
+    StatusOr<TrackedFrame> lost = patient.Track(no_depth, color);
+    ASSERT_TRUE(lost.ok());
+    EXPECT_FALSE(lost->stop);
+    EXPECT_EQ(lost->consecutive_lost, i + 1);
+  }
+}
+
 TEST(Tracker, ValidateNamesTheKey) {
   TrackerOptions options;
   std::string error;
@@ -106,6 +151,16 @@ TEST(Tracker, ValidateNamesTheKey) {
   options.max_translation = -1;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "tracking.max_translation = -1; must be > 0");
+  options = TrackerOptions();
+  options.max_consecutive_lost = -1;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error,
+            "tracking.max_consecutive_lost = -1; must be >= 0 (0 = never "
+            "stop)");
+  options = TrackerOptions();
+  options.raycast.min_weight = 0;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error.rfind("tracking.raycast.min_weight", 0), 0u) << error;
   TrackingMode mode;
   EXPECT_TRUE(TrackingModeFromString("frame_to_model", &mode));
   EXPECT_EQ(mode, TrackingMode::kFrameToModel);
