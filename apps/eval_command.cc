@@ -4,16 +4,19 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "libbundle/eval/html_report.h"
 #include "libbundle/eval/mesh_eval.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/eval/trajectory_plot.h"
 #include "libbundle/io/ply.h"
 #include "libbundle/io/trajectory_io.h"
+#include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
 
 namespace bundle {
@@ -33,6 +36,7 @@ struct EvalArgs {
   std::string plot;
   std::string mesh;
   std::string gt_mesh;
+  std::string out;  // report.json + report.html when set
   double mesh_threshold = 0.05;
   double mesh_spacing = 0.01;
   // Set by CLI11 when the option was given.
@@ -144,6 +148,9 @@ int RunEval(const EvalArgs& args) {
 
   nlohmann::json json;
   std::ostringstream text;
+  HtmlReport report("bundlekit eval: " +
+                    (trajectories ? args.est + " vs " + args.gt
+                                  : args.mesh + " vs " + args.gt_mesh));
   if (trajectories) {
     StatusOr<Trajectory> gt = LoadTrajectory(args.gt, args.format);
     if (!gt.ok()) return ReportStatus("eval", gt.status());
@@ -177,6 +184,7 @@ int RunEval(const EvalArgs& args) {
 
     text << "\n" << StatsHeader("RPE");
     json["rpe"] = nlohmann::json::array();
+    std::optional<RpeResult> first_rpe;
     for (RpeOptions options : rpe_options) {
       if (args.scale) options.scale = scale;
       StatusOr<RpeResult> rpe = ComputeRpe(*gt, *est, options);
@@ -199,11 +207,20 @@ int RunEval(const EvalArgs& args) {
       }
       text << StatsRow("  " + name + " trans [m]", rpe->translation)
            << StatsRow("  " + name + " rot [deg]", rpe->rotation);
+      if (!first_rpe) first_rpe = *rpe;
       entry["pairs"] = rpe->pairs.size();
       entry["translation"] = StatsJson(rpe->translation);
       entry["rotation_deg"] = StatsJson(rpe->rotation);
       json["rpe"].push_back(entry);
     }
+    report.AddSection("Trajectory");
+    report.AddParagraph(
+        std::to_string(ate->matches.size()) + " matched poses; RPE over " +
+        (first_rpe ? std::to_string(first_rpe->pairs.size()) + " pairs"
+                   : std::string("no pairs (too short)")) +
+        (args.scale ? "; similarity alignment" : "; rigid alignment"));
+    AddTrajectoryFigures(*gt, *est, *ate, first_rpe ? &*first_rpe : nullptr,
+                         &report);
     if (!args.plot.empty()) {
       TrajectoryPlotOptions plot_options;
       plot_options.title = "ATE RMSE " +
@@ -239,6 +256,18 @@ int RunEval(const EvalArgs& args) {
          << Fixed(result->precision) << ", completeness "
          << Fixed(result->completeness) << ", F-score "
          << Fixed(result->f_score) << "\n";
+    report.AddSection("Mesh");
+    report.AddKeyValues(
+        {{"mesh", args.mesh},
+         {"ground-truth mesh", args.gt_mesh},
+         {"accuracy mean / median / max [m]",
+          FormatDouble(result->accuracy.mean, 4) + " / " +
+              FormatDouble(result->accuracy.median, 4) + " / " +
+              FormatDouble(result->accuracy.max, 4)},
+         {"completeness within " + FormatDouble(result->threshold) + " m",
+          Fixed(result->completeness)},
+         {"precision", Fixed(result->precision)},
+         {"F-score", Fixed(result->f_score)}});
     json["mesh"] = {
         {"path", args.mesh},
         {"gt_path", args.gt_mesh},
@@ -249,6 +278,16 @@ int RunEval(const EvalArgs& args) {
         {"completeness", result->completeness},
         {"f_score", result->f_score},
         {"gt_samples", result->num_gt_samples}};
+  }
+  if (!args.out.empty()) {
+    Status written = CreateDirectories(args.out);
+    if (written.ok()) {
+      written = WriteFileAtomically(JoinPath(args.out, "report.json"),
+                                    json.dump(2) + "\n");
+    }
+    if (written.ok()) written = report.Write(JoinPath(args.out, "report.html"));
+    if (!written.ok()) return ReportStatus("eval", written);
+    text << "\nreport:        " << JoinPath(args.out, "report.html") << "\n";
   }
   if (args.json) {
     std::cout << json.dump(2) << "\n";
@@ -294,6 +333,8 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_flag("--json", args->json, "Print JSON instead of a table");
   sub->add_option("--plot", args->plot,
                   "Write an SVG plot (top view and ATE per frame)");
+  sub->add_option("--out", args->out,
+                  "Also write report.json and report.html (plots) here");
   sub->add_option("--mesh", args->mesh, "Estimated mesh (PLY)");
   sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)");
   sub->add_option("--mesh-threshold", args->mesh_threshold,

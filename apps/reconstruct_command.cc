@@ -1,6 +1,7 @@
 // bundlekit reconstruct: the whole offline pipeline (DESIGN.md job 1) —
 // hierarchical bundling (libbundle/bundling), TSDF fusion and marching cubes
-// (libbundle/tsdf) — writing trajectory.txt, mesh.ply, report.json and, with
+// (libbundle/tsdf) — writing trajectory.txt, mesh.ply, report.json, report.html
+// and, with
 // --save-problem, global_problem.bin (BundleProblem::Write).
 #include <iostream>
 #include <memory>
@@ -11,6 +12,7 @@
 
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
+#include "apps/reconstruct_report.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/bundling/reconstruction.h"
 #include "libbundle/eval/mesh_eval.h"
@@ -175,6 +177,7 @@ Status RunReconstruct(const ReconstructArgs& args) {
   // --- TSDF and mesh
   Json fusion = Json::object();
   TriangleMesh mesh;
+  std::vector<ReportImage> views;  // ray casts for report.html
   double tsdf_s = 0.0, mesh_s = 0.0;
   if (options.write_mesh) {
     TsdfVolume volume(options.tsdf);
@@ -189,6 +192,8 @@ Status RunReconstruct(const ReconstructArgs& args) {
     mesh = std::move(*extracted);
     BUNDLE_RETURN_IF_ERROR(WritePly(JoinPath(args.out, "mesh.ply"), mesh));
     mesh_s = mesh_timer.ElapsedSeconds();
+    views = RenderReconstructionViews(volume, reader->info().camera,
+                                      result.frames, 3, args.threads);
     fusion["integrated_frames"] = fused.num_integrated;
     fusion["skipped_invalid"] = fused.num_skipped_invalid;
     fusion["failures"] = fused.failures;
@@ -309,8 +314,10 @@ Status RunReconstruct(const ReconstructArgs& args) {
   }
   report["invalid"] = invalid;
   report["fusion"] = fusion;
-  return WriteFileAtomically(JoinPath(args.out, "report.json"),
-                             report.dump(2) + "\n");
+  BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "report.json"),
+                                             report.dump(2) + "\n"));
+  return WriteReconstructReport(JoinPath(args.out, "report.html"), report,
+                                result, ground_truth, estimate, views);
 }
 
 }  // namespace
