@@ -134,9 +134,11 @@ void DrawAxes(const ChartPanel& panel, const std::string& x_label,
             SvgNumber(panel.top + panel.height + 16) +
             "\" text-anchor=\"middle\">" + SvgTickLabel(v) + "</text>\n";
   }
-  // A log axis gets ticks at whole decades when it spans at least one.
-  const double step_y = log_y ? std::max(1.0, NiceStep(panel.y.Size(), 6))
-                              : NiceStep(panel.y.Size(), 6);
+  // A log axis gets ticks at whole decades when it spans at least two, else
+  // evenly spaced in log units (labelled with their values).
+  const double step_y = log_y && panel.y.Size() >= 2.0
+                            ? std::max(1.0, NiceStep(panel.y.Size(), 6))
+                            : NiceStep(panel.y.Size(), 6);
   const double first_y = std::ceil(panel.y.min / step_y);
   for (int k = 0; k < 40; ++k) {
     const double v = (first_y + k) * step_y;

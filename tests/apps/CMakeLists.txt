@@ -10,6 +10,19 @@ bundle_add_test(SOURCE match_command_test.cc
   DEPS Bundle::util nlohmann_json::nlohmann_json
   ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
 add_dependencies(test_apps_match_command_test bundlekit)
+foreach(name solve_command_test compare_command_test)
+  bundle_add_test(SOURCE ${name}.cc
+    DEPS Bundle::io Bundle::util bundle_solvers_testing
+         nlohmann_json::nlohmann_json
+    ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
+  add_dependencies(test_apps_${name} bundlekit)
+  target_compile_definitions(test_apps_${name}
+    PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endforeach()
+bundle_add_test(SOURCE report_browser_test.cc
+  DEPS Bundle::io Bundle::util bundle_solvers_testing opencv_imgcodecs
+  ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
+add_dependencies(test_apps_report_browser_test bundlekit)
 # Config mapping of the front end (compiled in: apps/ has no library).
 bundle_add_test(SOURCE front_end_config_test.cc
   DEPS Bundle::correspondences Bundle::io)

@@ -37,7 +37,7 @@ TEST(SvgChart, LineChartHasOneCurveAndLegendPerSeries) {
   }
   EXPECT_NE(svg.find("config &lt;2&gt;"), std::string::npos);
   // Log axis: decade labels.
-  EXPECT_NE(svg.find(">1e-5<"), std::string::npos);
+  EXPECT_NE(svg.find(">1e-4<"), std::string::npos);
   EXPECT_EQ(svg.find("nan"), std::string::npos);
   EXPECT_EQ(svg.find("inf"), std::string::npos);
 }
