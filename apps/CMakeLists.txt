@@ -2,7 +2,8 @@
 file(GLOB BUNDLE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/*_commands.cc)
 add_executable(bundlekit bundlekit.cc front_end_config.cc pipeline_config.cc solver_config.cc
-  reconstruct_report.cc sequence_options.cc ${BUNDLE_COMMAND_SOURCES})
+  reconstruct_report.cc sequence_options.cc tracking_config.cc
+  ${BUNDLE_COMMAND_SOURCES})
 target_include_directories(bundlekit PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bundlekit PRIVATE BUNDLE_VERSION="${PROJECT_VERSION}")
 target_compile_options(bundlekit PRIVATE -Wall -Wextra -Wno-unused-parameter)

@@ -13,6 +13,7 @@
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
 #include "apps/reconstruct_report.h"
+#include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/bundling/reconstruction.h"
 #include "libbundle/eval/mesh_eval.h"
@@ -93,7 +94,13 @@ Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options) {
   }
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.sets));
   BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, options));
+  // tracking: is `bundlekit track`'s section; read and checked here too so
+  // that one config file serves both commands.
+  TrackerOptions tracking;
+  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, &tracking));
   BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  tracking.tsdf = options->tsdf;
+  BUNDLE_RETURN_IF_ERROR(ValidateOptions(tracking));
   options->bundling.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->mesh.num_threads = args.threads;

@@ -1,33 +1,50 @@
 // bundlekit track: dense ICP tracking of a sequence, the KinectFusion
 // baseline (libbundle/tracking).
 //
-//   bundlekit track SEQUENCE --out DIR [--method icp|icp-model|rgbd]
+//   bundlekit track SEQUENCE --out DIR [--config FILE] [--set key=value]...
+//                   [--method icp|icp-model|rgbd] [--downsample N]
+//                   [--voxel-size M]
 //
-// Methods:
-//   icp        frame-to-frame projective point-to-plane ICP, 3 levels;
-//   icp-model  KinectFusion: the same ICP against the TSDF ray-cast at the
-//              previous pose, each frame integrated at its tracked pose;
-//   rgbd       icp-model with the photometric term added to the ICP energy
-//              (IcpOptions::color_weight = 0.01 m per unit intensity).
+// Every option is a key of the tracking: section of configs/default.yaml
+// (apps/tracking_config.h); the tracker's TSDF is the tsdf: section. The
+// whole config is read and checked like reconstruct's, so an unknown or
+// invalid key exits 2 naming it before any frame is read. The flags are
+// shortcuts applied before the --set assignments:
+//   --method icp        tracking.mode=frame_to_frame, icp.color_weight=0;
+//   --method icp-model  tracking.mode=frame_to_model, icp.color_weight=0
+//                       (KinectFusion: ICP against the TSDF ray-cast at the
+//                       previous pose, each frame integrated at its pose);
+//   --method rgbd       frame_to_model with the photometric term
+//                       (tracking.icp.color_weight=0.01 m per unit intensity);
+//   --downsample N      tracking.downsample_levels=N;
+//   --voxel-size M      tsdf.voxel_size=M.
 // Writes DIR/trajectory.txt (TUM; lost frames as "# <timestamp> invalid")
-// and DIR/report.json (per frame: iterations, inliers, RMS, times; ATE when
-// the sequence has ground truth).
+// and DIR/report.json (per frame: iterations, inliers, RMS, times, why a
+// frame was lost; ATE when the sequence has ground truth). A lost frame is
+// reported on stderr and tracking goes on from the last good pose; after
+// tracking.max_consecutive_lost lost frames in a row the run stops, writes
+// both files (the frames not tracked marked invalid) and exits 1.
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "apps/pipeline_config.h"
 #include "apps/sequence_options.h"
+#include "apps/tracking_config.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/frames/frame.h"
+#include "libbundle/io/config.h"
 #include "libbundle/io/sequence.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/tracking/tracker.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/progress.h"
+#include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
 
 namespace bundle {
@@ -36,42 +53,81 @@ namespace {
 struct TrackArgs {
   std::string sequence;
   std::string out;
-  std::string method = "icp-model";
+  std::string config;
+  std::vector<std::string> sets;
+  std::string method;  // empty: as the config says
   int max_frames = 0;
-  int downsample = 0;
-  double voxel_size = 0.01;
+  int downsample = -1;      // < 0: as the config says
+  double voxel_size = 0.0;  // <= 0: as the config says
   int threads = 0;
   bool quiet = false;
   SequenceOptions sequence_options;
 };
 
-// The tracker options of a --method; InvalidArgument for an unknown one.
-Status MethodOptions(const TrackArgs& args, TrackerOptions* options) {
-  if (args.method == "icp") {
-    options->mode = TrackingMode::kFrameToFrame;
-  } else if (args.method == "icp-model") {
-    options->mode = TrackingMode::kFrameToModel;
-  } else if (args.method == "rgbd") {
-    options->mode = TrackingMode::kFrameToModel;
-    options->icp.color_weight = 0.01;
-  } else {
-    return InvalidArgument("--method = '" + args.method +
-                           "'; must be one of icp, icp-model, rgbd");
+// The --set assignments the shortcut flags stand for, in front of the
+// user's own.
+StatusOr<std::vector<std::string>> Assignments(const TrackArgs& args) {
+  std::vector<std::string> sets;
+  if (!args.method.empty()) {
+    if (args.method == "icp") {
+      sets = {"tracking.mode=frame_to_frame", "tracking.icp.color_weight=0"};
+    } else if (args.method == "icp-model") {
+      sets = {"tracking.mode=frame_to_model", "tracking.icp.color_weight=0"};
+    } else if (args.method == "rgbd") {
+      sets = {"tracking.mode=frame_to_model", "tracking.icp.color_weight=0.01"};
+    } else {
+      return InvalidArgument("--method = '" + args.method +
+                             "'; must be one of icp, icp-model, rgbd");
+    }
   }
-  options->downsample_levels = args.downsample;
-  options->tsdf.voxel_size = args.voxel_size;
+  if (args.downsample >= 0) {
+    sets.push_back("tracking.downsample_levels=" +
+                   std::to_string(args.downsample));
+  }
+  if (args.voxel_size > 0) {
+    sets.push_back("tsdf.voxel_size=" + FormatDouble(args.voxel_size));
+  }
+  sets.insert(sets.end(), args.sets.begin(), args.sets.end());
+  return sets;
+}
+
+// Options from the config layers, the shortcuts and --set, checked before
+// any work. Every section of the file is read (the front end and bundler
+// ones too) so that a config shared with reconstruct is checked whole.
+Status LoadOptions(const TrackArgs& args, TrackerOptions* options) {
+  Config config;
+  if (!args.config.empty()) {
+    BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
+  } else {
+    const Status embedded = config.AddEmbedded("default.yaml");
+    if (!embedded.ok() && embedded.code() != StatusCode::kNotFound) {
+      return embedded;
+    }
+  }
+  StatusOr<std::vector<std::string>> sets = Assignments(args);
+  if (!sets.ok()) return sets.status();
+  BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(*sets));
+  PipelineOptions pipeline;
+  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, &pipeline));
+  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, options));
+  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  options->tsdf = pipeline.tsdf;
   options->icp.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->raycast.num_threads = args.threads;
-  std::string error;
-  if (!options->Validate(&error)) return InvalidArgument(error);
-  return Status::Ok();
+  return ValidateOptions(*options);
+}
+
+// The --method a set of options amounts to.
+std::string MethodName(const TrackerOptions& options) {
+  if (options.mode == TrackingMode::kFrameToFrame) return "icp";
+  return options.icp.color_weight > 0 ? "rgbd" : "icp-model";
 }
 
 Status RunTrack(const TrackArgs& args) {
   Timer total;
   TrackerOptions options;
-  BUNDLE_RETURN_IF_ERROR(MethodOptions(args, &options));
+  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options));
   if (args.max_frames < 0) {
     return InvalidArgument("--max-frames = " + std::to_string(args.max_frames) +
                            "; must be >= 0 (0 = all)");
@@ -87,11 +143,15 @@ Status RunTrack(const TrackArgs& args) {
     return DataError("sequence '" + args.sequence + "' has no frames");
   }
   const CameraIntrinsics& camera = reader.info().camera;
-  const int halving = 1 << (args.downsample + options.icp.num_levels - 1);
+  const int halving =
+      1 << (options.downsample_levels + options.icp.num_levels - 1);
   if (camera.width % halving != 0 || camera.height % halving != 0) {
     return InvalidArgument("image size " + std::to_string(camera.width) + "x" +
                            std::to_string(camera.height) +
-                           " does not halve into --downsample + " +
+                           " does not halve into " +
+                           "tracking.downsample_levels = " +
+                           std::to_string(options.downsample_levels) +
+                           " + tracking.icp.num_levels = " +
                            std::to_string(options.icp.num_levels) + " levels");
   }
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
@@ -110,6 +170,8 @@ Status RunTrack(const TrackArgs& args) {
   Trajectory ground_truth;
   nlohmann::json frames = nlohmann::json::array();
   int num_lost = 0;
+  int num_tracked = 0;  // frames Track() saw
+  std::string stopped;  // why the run stopped early
   double tracking_seconds = 0;
   Progress progress("track", num_frames, !args.quiet);
   for (int i = 0; i < num_frames; ++i) {
@@ -131,6 +193,7 @@ Status RunTrack(const TrackArgs& args) {
                        tracked.status().message());
     }
     tracking_seconds += tracked->seconds;
+    ++num_tracked;
     StampedPose pose;
     pose.timestamp = frame->info.timestamp;
     pose.valid = tracked->valid;
@@ -163,8 +226,20 @@ Status RunTrack(const TrackArgs& args) {
     if (!tracked->message.empty()) f["message"] = tracked->message;
     frames.push_back(f);
     progress.Advance();
+    if (tracked->stop) {
+      stopped = tracked->message;
+      break;
+    }
   }
   progress.Finish();
+  // The frames after a stop: invalid lines, so the file has one per frame.
+  for (int i = num_tracked; i < num_frames; ++i) {
+    StampedPose pose;
+    pose.timestamp = reader.Frame(i).timestamp;
+    pose.valid = false;
+    estimate.push_back(pose);
+    ++num_lost;
+  }
   BUNDLE_RETURN_IF_ERROR(
       WriteTumTrajectory(JoinPath(args.out, "trajectory.txt"), estimate));
 
@@ -172,15 +247,19 @@ Status RunTrack(const TrackArgs& args) {
   report["sequence"] = args.sequence;
   report["format"] = reader.info().format;
   report["camera"] = camera.name;
-  report["method"] = args.method;
+  report["method"] = MethodName(options);
   report["mode"] = TrackingModeName(options.mode);
   report["metric"] = IcpMetricName(options.icp.metric);
   report["color_weight"] = options.icp.color_weight;
-  report["tracking_size"] = {camera.width >> args.downsample,
-                             camera.height >> args.downsample};
+  report["sampling"] = IcpSamplingName(options.icp.sampling);
+  report["association"] = IcpAssociationName(options.icp.association);
+  report["tracking_size"] = {camera.width >> options.downsample_levels,
+                             camera.height >> options.downsample_levels};
   report["frames"] = num_frames;
+  report["tracked_frames"] = num_tracked;
   report["lost_frames"] = num_lost;
-  report["ms_per_frame"] = 1000.0 * tracking_seconds / num_frames;
+  if (!stopped.empty()) report["stopped"] = stopped;
+  report["ms_per_frame"] = 1000.0 * tracking_seconds / num_tracked;
   report["per_frame"] = frames;
   if (!ground_truth.empty()) {
     StatusOr<AteResult> ate = ComputeAte(ground_truth, estimate);
@@ -204,9 +283,15 @@ Status RunTrack(const TrackArgs& args) {
       WriteFileAtomically(JoinPath(args.out, "report.json"), text));
   if (!args.quiet) {
     std::cout << "tracked " << num_frames - num_lost << "/" << num_frames
-              << " frames, " << 1000.0 * tracking_seconds / num_frames
+              << " frames, " << 1000.0 * tracking_seconds / num_tracked
               << " ms per frame; wrote " << JoinPath(args.out, "trajectory.txt")
               << "\n";
+  }
+  if (!stopped.empty()) {
+    return DataError(
+        "stopped at " + stopped + "; frames " + std::to_string(num_tracked) +
+        ".." + std::to_string(num_frames - 1) + " written as invalid to " +
+        JoinPath(args.out, "trajectory.txt"));
   }
   return Status::Ok();
 }
@@ -220,20 +305,28 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
   command->add_option("sequence", args->sequence, "Sequence folder or file")
       ->required();
   command->add_option("--out", args->out, "Output folder")->required();
-  command
-      ->add_option("--method", args->method,
-                   "icp (frame-to-frame), icp-model (KinectFusion "
-                   "frame-to-model), rgbd (frame-to-model + colour term)")
-      ->capture_default_str();
+  command->add_option("--config", args->config,
+                      "YAML config (default: the embedded "
+                      "configs/default.yaml); its tracking: section");
+  command->add_option("--set", args->sets,
+                      "Override a config key, e.g. "
+                      "--set tracking.icp.metric=symmetric (repeatable)");
+  command->add_option("--method", args->method,
+                      "Shortcut: icp (tracking.mode=frame_to_frame), "
+                      "icp-model (frame_to_model), rgbd (frame_to_model + "
+                      "tracking.icp.color_weight=0.01); default: the config");
   command->add_option("--max-frames", args->max_frames,
                       "Track only the first N frames (0 = all)");
   command
       ->add_option("--downsample", args->downsample,
-                   "Track on the images halved this many times (the TSDF "
-                   "still integrates full images)")
-      ->capture_default_str();
-  command->add_option("--voxel-size", args->voxel_size, "TSDF voxel, metres")
-      ->capture_default_str();
+                   "Shortcut for tracking.downsample_levels: track on the "
+                   "images halved this many times (the TSDF still "
+                   "integrates full images)")
+      ->check(CLI::NonNegativeNumber);
+  command
+      ->add_option("--voxel-size", args->voxel_size,
+                   "Shortcut for tsdf.voxel_size, metres")
+      ->check(CLI::PositiveNumber);
   command->add_option("--threads", args->threads, "Threads (0 = all)");
   command->add_flag("--quiet", args->quiet, "No progress or summary");
   AddSequenceOptions(command, &args->sequence_options);

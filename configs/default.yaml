@@ -130,6 +130,53 @@ tsdf:
 mesh:
   min_weight: 0.5
   write: true
+# --- dense ICP tracking, `bundlekit track` (TrackerOptions, libbundle/tracking)
+# KinectFusion (Newcombe et al. 2011) unless a comment says otherwise. The
+# tracker's TSDF is the tsdf: section above.
+tracking:
+  mode: frame_to_model     # frame_to_model (KinectFusion) | frame_to_frame
+  downsample_levels: 0     # track on the input halved this many times (1: 640x480 -> 320x240)
+  constant_velocity: false # predict with the last relative motion instead of the last pose
+  max_translation: 0.3     # m per frame; more is implausible, the frame is lost
+  max_rotation_deg: 30.0   # degrees per frame; likewise
+  max_consecutive_lost: 30 # lost frames in a row before the run stops; 0 = never
+  depth:                   # DepthFilterOptions of the tracked depth (the TSDF gets it raw)
+    min_depth: 0.1         # m
+    max_depth: 4.0         # m
+    bilateral: true
+    bilateral_sigma_space: 5.0   # pixels
+    bilateral_sigma_depth: 0.1   # m
+    bilateral_radius: 5          # pixels
+    erosion_radius: 3            # pixels; 0 disables
+    erosion_depth_threshold: 0.05  # m
+    erosion_max_fraction: 0.3
+  raycast:                 # RaycastOptions of the model (frame_to_model)
+    min_depth: 0.1         # m
+    max_depth: 5.0         # m
+    min_weight: 0.1        # one observation at up to 3 m counts (1/z^2 weights)
+    step_factor: 0.8       # fraction of the sampled sdf per ray step
+  icp:                     # IcpOptions (libbundle/tracking/icp.h)
+    num_levels: 3          # pyramid levels, coarse-to-fine
+    iterations_per_level: [10, 5, 4]  # finest level first
+    sampling: all          # all | uniform | random | normal_space | stable (Gelfand 2003)
+    num_samples: 4000      # per level, for every sampling but all
+    normal_space_bins: 4   # bins per quarter circle (normal_space)
+    random_seed: 0         # random and normal_space
+    association: projective  # projective | nearest_neighbor (FLANN kd-tree)
+    metric: point_to_plane   # point_to_point | point_to_plane | point_to_plane_lm | symmetric (Rusinkiewicz 2019)
+    point_to_point_on_surface: true  # point_to_point pairs with the tangent-plane foot (Besl & McKay)
+    max_distance: 0.1      # m; farther pairs are rejected
+    max_normal_angle_deg: 30.0   # degrees; 180 disables (KinectFusion: 20)
+    max_color_difference: 1.0    # intensity in [0, 1]; >= 1 disables
+    border_pixels: 2       # projections this close to the border are rejected (level 0)
+    median_rejection_factor: 0.0 # reject pairs beyond this x the median distance; 0 disables
+    color_weight: 0.0      # m per unit intensity of the photometric term; 0 = geometry only
+    lm_steps_per_iteration: 5    # point_to_plane_lm
+    lm_initial_lambda: 1.0e-4    # point_to_plane_lm, relative to diag(H)
+    min_rotation_step: 1.0e-6    # rad; a smaller increment (and translation) ends a level
+    min_translation_step: 1.0e-6 # m
+    degenerate_eigenvalue_ratio: 1.0e-9  # directions weaker than this x the strongest are not updated
+    min_inliers: 100       # fewer pairs fail the alignment (the frame is lost)
 # --- built-in synthetic scene (reconstruct without SEQUENCE) ---
 synth:
   num_frames: 60
