@@ -110,6 +110,8 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(
       bundling.Get("verify_min_valid_fraction", &b.verify_min_valid_fraction));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("num_threads", &b.num_threads));
+  BUNDLE_RETURN_IF_ERROR(
+      bundling.Get("global_max_candidates", &b.global_max_candidates));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_fallback", &b.icp_fallback));
   BUNDLE_RETURN_IF_ERROR(
       bundling.Get("icp_correspondences", &b.icp_correspondences));
@@ -126,6 +128,8 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(ReadTerms(refine, &b.refine.terms));
   BUNDLE_RETURN_IF_ERROR(
       refine.Get("max_neighbor_offset", &b.refine.max_neighbor_offset));
+  BUNDLE_RETURN_IF_ERROR(
+      refine.Get("dense_chunk_pairs", &b.refine.dense_chunk_pairs));
   BUNDLE_RETURN_IF_ERROR(
       refine.Get("max_view_angle_deg", &b.refine.max_view_angle_deg));
   BUNDLE_RETURN_IF_ERROR(

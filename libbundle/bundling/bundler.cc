@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <optional>
 #include <set>
@@ -316,6 +317,39 @@ struct IcpLink {
   Pose3d cam_i_from_cam_j;
 };
 
+// The earlier keyframes a new keyframe is matched against: all of
+// `matchable`, or with max_candidates > 0 and a predicted pose the
+// max_candidates nearest by predicted pose (camera distance in metres + view
+// angle / 30 degrees; `previous` always first, keyframes without a
+// prediction last). Ascending indices.
+std::vector<int> GlobalCandidates(
+    const std::vector<int>& matchable,
+    const std::vector<std::optional<Pose3d>>& priors,
+    const std::optional<Pose3d>& prior, int previous, int max_candidates) {
+  if (max_candidates <= 0 || !prior ||
+      static_cast<int>(matchable.size()) <= max_candidates) {
+    return matchable;
+  }
+  std::vector<std::pair<double, int>> scored;
+  for (const int e : matchable) {
+    double score = std::numeric_limits<double>::infinity();
+    if (e == previous) {
+      score = -1.0;
+    } else if (priors[e]) {
+      score = (priors[e]->translation() - prior->translation()).norm() +
+              ViewAngleDeg(*priors[e], *prior) / 30.0;
+    }
+    scored.push_back({score, e});
+  }
+  std::stable_sort(
+      scored.begin(), scored.end(),
+      [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<int> chosen;
+  for (int q = 0; q < max_candidates; ++q) chosen.push_back(scored[q].second);
+  std::sort(chosen.begin(), chosen.end());
+  return chosen;
+}
+
 // Union-find for the keyframe's keypoint tracks.
 struct DisjointSets {
   explicit DisjointSets(int n) : parent(n) {
@@ -450,6 +484,8 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   std::vector<Frame> keyframes;
   std::vector<int> keyframe_chunk;
   std::vector<int> matchable_keyframes;  // with keypoints to match
+  // Keyframe poses predicted from the chunk chain (for candidate selection).
+  std::vector<std::optional<Pose3d>> keyframe_prior;
   std::vector<PairCorrespondences> global_pairs;
 
   const int stride = options.chunk_size - options.chunk_overlap;
@@ -760,9 +796,26 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
       const bool matchable =
           static_cast<int>(keyframes.back().keypoints.size()) >=
           std::max(1, options.min_frame_keypoints);
+      // Its predicted pose: the previous keyframe's chained with the
+      // previous chunk's local pose of this frame.
+      std::optional<Pose3d> prior;
+      if (state.keyframe == 0) {
+        prior = Pose3d::Identity();
+      } else if (!chunks.empty() && keyframe_prior.back()) {
+        const ChunkState& prev = chunks[keyframe_chunk[state.keyframe - 1]];
+        const int local = start + anchor - prev.first_frame;
+        if (local >= 0 && local < prev.num_frames &&
+            prev.anchor_from_cam[local]) {
+          prior = *keyframe_prior.back() * *prev.anchor_from_cam[local];
+        }
+      }
+      const std::vector<int> candidates =
+          matchable ? GlobalCandidates(matchable_keyframes, keyframe_prior,
+                                       prior, state.keyframe - 1,
+                                       options.global_max_candidates)
+                    : std::vector<int>();
       const std::vector<FramePair> global_pair_list =
-          matchable ? PairsToEarlier(state.keyframe, matchable_keyframes)
-                    : std::vector<FramePair>();
+          PairsToEarlier(state.keyframe, candidates);
       if (matchable) matchable_keyframes.push_back(state.keyframe);
       StatusOr<std::vector<PairCorrespondences>> global_matched =
           MatchFramePairs(keyframes, global_pair_list, options.front_end,
@@ -772,6 +825,18 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
         (*global_matched)[q].frame_i = global_pair_list[q].first;
         (*global_matched)[q].frame_j = global_pair_list[q].second;
       }
+      const PairCorrespondences* best = nullptr;
+      for (const PairCorrespondences& p : *global_matched) {
+        if (p.accepted && keyframe_prior[p.frame_i] &&
+            (best == nullptr ||
+             p.correspondences.size() > best->correspondences.size())) {
+          best = &p;
+        }
+      }
+      if (!prior && best != nullptr) {
+        prior = *keyframe_prior[best->frame_i] * best->cam_i_from_cam_j;
+      }
+      keyframe_prior.push_back(prior);
       for (PairCorrespondences& p : *global_matched) {
         result.global.correspondences.Add(p);
         if (p.accepted) {
@@ -996,6 +1061,7 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
         for (const SparseCorrespondence& s : chunk.sparse) add(s);
       }
       std::set<PairKey> global_kept;
+      std::set<PairKey> refine_keyframe_pairs;  // problem indices
       for (const SparseCorrespondence& s : global.sparse()) {
         global_kept.insert({s.frame_i, s.frame_j});
       }
@@ -1010,6 +1076,11 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
           s.point_in_cam_j = c.point_in_cam_j;
           add(s);
         }
+        const int fi = to_problem[keyframes[p.frame_i].id];
+        const int fj = to_problem[keyframes[p.frame_j].id];
+        if (fi >= 0 && fj >= 0) {
+          refine_keyframe_pairs.insert({std::min(fi, fj), std::max(fi, fj)});
+        }
       }
       // Dense candidates.
       std::set<PairKey> candidates;
@@ -1022,7 +1093,12 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
           }
         }
       }
-      for (const PairKey& p : sparse_pairs) candidates.insert(p);
+      for (const PairKey& p : sparse_pairs) {
+        if (options.refine.dense_chunk_pairs ||
+            refine_keyframe_pairs.count(p)) {
+          candidates.insert(p);
+        }
+      }
       const std::vector<PairKey> candidate_list(candidates.begin(),
                                                 candidates.end());
       std::vector<char> keep(candidate_list.size(), 0);

@@ -21,12 +21,14 @@
 //     keypoints transformed into its camera, duplicates (tracks linked by
 //     accepted correspondences) merged into one averaged point.
 //  3. Every keyframe is matched and filtered against all previous keyframes
-//     (loop closure). Initial keyframe poses chain the chunk-local relative
-//     poses (the next keyframe is the current chunk's last frame) or, when
-//     that frame is invalid, the best global match. The global solve over the
-//     keyframes is sparse, then the worst pair above global.max_residual
-//     loses its correspondences and it repeats until none is; a final solve
-//     adds dense terms between matched keyframes.
+//     (loop closure), or with bundling.global_max_candidates against the
+//     nearest of them by the pose predicted from the chunk chain. Initial
+//     keyframe poses chain the chunk-local relative poses (the next keyframe is
+//     the current chunk's last frame) or, when that frame is invalid, the best
+//     global match. The global solve over the keyframes is sparse, then the
+//     worst pair above global.max_residual loses its correspondences and it
+//     repeats until none is; a final solve adds dense terms between matched
+//     keyframes.
 //  4. Every frame's pose = its keyframe's global pose x its chunk-local pose.
 //  5. Refinement over all frames: every accepted sparse correspondence (local
 //     and global) plus dense terms between overlapping frames (view angle,

@@ -131,6 +131,8 @@ bool BundlingOptions::Validate(std::string* error) const {
       !Positive(verify_max_error, "bundling.verify_max_error", error) ||
       !Fraction(verify_min_valid_fraction, "bundling.verify_min_valid_fraction",
                 error) ||
+      !AtLeast(global_max_candidates, 0, "bundling.global_max_candidates",
+               error) ||
       !AtLeast(icp_correspondences, 3, "bundling.icp_correspondences", error) ||
       !Positive(icp_verify_max_translation,
                 "bundling.icp_verify_max_translation", error) ||

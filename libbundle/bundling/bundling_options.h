@@ -60,6 +60,10 @@ struct RefineOptions {
   int max_neighbor_offset = 8;
   double max_view_angle_deg = 60.0;  // degrees
   double min_valid_fraction = 0.2;   // of frame j's valid dense pixels
+  // Dense pairs also for every other chunk pair with sparse matches
+  // (offsets not a power of two); false keeps the powers of two and the
+  // keyframe pairs only.
+  bool dense_chunk_pairs = true;
   // The refinement is rejected (poses kept from propagation) when a frame
   // moves more than this from its propagated pose (metres).
   double max_pose_change = 0.1;
@@ -73,6 +77,11 @@ struct BundlingOptions {
   // 11 and 1): chunk c starts at c * (chunk_size - chunk_overlap).
   int chunk_size = 11;
   int chunk_overlap = 1;
+  // Global matching: a new keyframe is matched against at most this many
+  // earlier keyframes, the nearest by pose predicted from the chunk chain
+  // (camera distance in metres + view angle / 30 degrees; the previous
+  // keyframe always); 0 = all earlier keyframes (BundleFusion).
+  int global_max_candidates = 0;
   // Merged keypoints a keyframe carries at most (tracks seen in more chunk
   // frames first).
   int keyframe_max_features = 2048;

@@ -273,6 +273,25 @@ TEST(Bundler, ChunkFailingVerificationIsReportedNotPlaced) {
   }
 }
 
+TEST(Bundler, GlobalCandidatesAndRefinePairsAreCapped) {
+  const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
+  BundlingOptions options = TestOptions();
+  options.chunk_size = 6;  // chunks [0, 5], [5, 10], [10, 15], [15, 20]
+  StatusOr<BundlingResult> all = RunBundling(*sequence, options, {0, false});
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->chunks.size(), 4u);
+  EXPECT_EQ(all->global.correspondences.num_pairs, 6);  // 4 keyframes
+
+  options.global_max_candidates = 2;
+  options.refine.dense_chunk_pairs = false;
+  StatusOr<BundlingResult> capped = RunBundling(*sequence, options, {0, false});
+  ASSERT_TRUE(capped.ok()) << capped.status().message();
+  EXPECT_EQ(capped->global.correspondences.num_pairs, 0 + 1 + 2 + 2);
+  EXPECT_LT(capped->refine.num_dense_pairs, all->refine.num_dense_pairs);
+  EXPECT_EQ(capped->num_invalid_frames, 0);
+  EXPECT_LT(AteRmse(*sequence, *capped), 0.01);
+}
+
 TEST(Bundler, MaxFramesAndEmptyInput) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(12);
   StatusOr<BundlingResult> result =
