@@ -1,8 +1,9 @@
 # The bundlekit binary: one apps/<name>_command.cc per subcommand.
 file(GLOB BUNDLE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/*_commands.cc)
-add_executable(bundlekit bundlekit.cc front_end_config.cc pipeline_config.cc solver_config.cc
-  reconstruct_report.cc sequence_options.cc tracking_config.cc
+add_executable(bundlekit bundlekit.cc front_end_config.cc interruptible_reader.cc
+  pipeline_config.cc reconstruct_report.cc sequence_options.cc solver_config.cc
+  tracking_config.cc
   ${BUNDLE_COMMAND_SOURCES})
 target_include_directories(bundlekit PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bundlekit PRIVATE BUNDLE_VERSION="${PROJECT_VERSION}")

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "apps/commands.h"
+#include "apps/interruptible_reader.h"
 #include "apps/pipeline_config.h"
 #include "apps/reconstruct_report.h"
 #include "apps/tracking_config.h"
@@ -26,6 +27,7 @@
 #include "libbundle/synth/synthetic_sequence.h"
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/util/file_util.h"
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/timer.h"
 
 namespace bundle {
@@ -141,14 +143,32 @@ Status RunReconstruct(const ReconstructArgs& args) {
     reader = std::move(*r);
   }
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
+  // SIGINT/SIGTERM stop the run at the next frame or stage (interrupt.h);
+  // outputs already written stay complete, the others untouched.
+  InstallInterruptHandlers();
+  InterruptibleReader frames(reader.get());
 
   BundlingRunOptions run;
   run.max_frames = args.frames;
   run.show_progress = !args.quiet;
-  StatusOr<BundlingResult> bundled =
-      RunBundling(*reader, options.bundling, run);
+  StatusOr<BundlingResult> bundled = RunBundling(frames, options.bundling, run);
+  BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
+      "bundling", frames,
+      "nothing was written; files already in " + args.out + " are unchanged"));
   if (!bundled.ok()) return bundled.status();
   const BundlingResult& result = *bundled;
+  if (result.num_invalid_frames == static_cast<int>(result.frames.size())) {
+    // A run without a single pose has failed: say why, write nothing.
+    std::string why;
+    for (size_t k = 0; k < result.frames.size() && k < 3; ++k) {
+      why += "; frame " + std::to_string(result.frames[k].index) + ": " +
+             result.frames[k].reason;
+    }
+    if (result.frames.size() > 3) why += "; ...";
+    return DataError("no frame got a pose (" +
+                     std::to_string(result.frames.size()) + " frames)" + why +
+                     "; nothing was written");
+  }
 
   Trajectory estimate;
   Trajectory ground_truth;
@@ -189,14 +209,22 @@ Status RunReconstruct(const ReconstructArgs& args) {
   if (options.write_mesh) {
     TsdfVolume volume(options.tsdf);
     FusionSummary fused;
+    frames.Reset();
     BUNDLE_RETURN_IF_ERROR(
-        FuseFrames(*reader, result.frames, options.bundling.front_end.frames,
+        FuseFrames(frames, result.frames, options.bundling.front_end.frames,
                    args.threads, !args.quiet, &volume, &fused));
+    BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
+        "fusion", frames,
+        "trajectory.txt is complete; mesh.ply and the reports were not "
+        "written"));
     tsdf_s = fused.seconds;
     Timer mesh_timer;
     StatusOr<TriangleMesh> extracted = ExtractMesh(volume, options.mesh);
     if (!extracted.ok()) return extracted.status();
     mesh = std::move(*extracted);
+    BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
+        "during meshing; trajectory.txt is complete; mesh.ply and the reports "
+        "were not written"));
     BUNDLE_RETURN_IF_ERROR(WritePly(JoinPath(args.out, "mesh.ply"), mesh));
     mesh_s = mesh_timer.ElapsedSeconds();
     views = RenderReconstructionViews(volume, reader->info().camera,
@@ -321,6 +349,9 @@ Status RunReconstruct(const ReconstructArgs& args) {
   }
   report["invalid"] = invalid;
   report["fusion"] = fusion;
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
+      "during evaluation; trajectory.txt and mesh.ply are complete; the "
+      "reports were not written"));
   BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "report.json"),
                                              report.dump(2) + "\n"));
   return WriteReconstructReport(JoinPath(args.out, "report.html"), report,

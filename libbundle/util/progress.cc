@@ -5,6 +5,8 @@
 #include <cmath>
 #include <sstream>
 
+#include "libbundle/util/interrupt.h"
+
 namespace bundle {
 
 Progress::Progress(std::string stage, int64_t total, bool enabled,
@@ -40,6 +42,9 @@ void Progress::Finish() {
   line.precision(3);
   line << stage_ << ": " << done_ << "/" << total_ << " in " << elapsed << " s";
   if (elapsed > 0.0) line << " (" << done_ / elapsed << "/s)";
+  if (InterruptSignal() != 0) {
+    line << "; interrupted by " << SignalName(InterruptSignal());
+  }
   std::fprintf(out_, "%s%s\n", tty_ ? "\r\033[K" : "", line.str().c_str());
   std::fflush(out_);
 }

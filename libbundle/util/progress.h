@@ -22,7 +22,8 @@ class Progress {
   // Marks `n` more units done. Thread-compatible, not thread-safe: call it from
   // one thread.
   void Advance(int64_t n = 1);
-  // Prints the final line "stage: N/N in T s (R/s)" once.
+  // Prints the final line "stage: N/N in T s (R/s)" once, with
+  // "; interrupted by SIGINT" appended after a signal (interrupt.h).
   void Finish();
 
   // Formats the status line, e.g. "render 12/300 (4.1/s, ETA 70 s)".
