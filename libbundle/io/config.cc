@@ -97,7 +97,11 @@ StatusOr<Config> Config::FromString(const std::string& yaml,
 
 Status Config::AddFile(const std::string& path) {
   StatusOr<std::string> text = ReadFileToString(path);
-  if (!text.ok()) return text.status();
+  // A config file named on the command line that cannot be read is a usage
+  // error (exit code 2), like everything else about the config.
+  if (!text.ok()) {
+    return InvalidArgument("config file " + text.status().message());
+  }
   return AddString(*text, path);
 }
 

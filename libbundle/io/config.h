@@ -18,6 +18,7 @@
 // config leaves the field at its in-class default.
 //
 // Errors (all InvalidArgument, i.e. exit code 2):
+//   - a config file that is missing or unreadable, naming it;
 //   - YAML syntax errors and duplicate keys, with file:line;
 //   - a wrong type: "tsdf.voxel_size: expected a number, got 'abc'
 //     (default.yaml:12)"; Get returns it and the Config also remembers the

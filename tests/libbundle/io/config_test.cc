@@ -105,7 +105,11 @@ TEST(Config, FromFileReportsFileAndLine) {
             "'abc' (" +
                 path + ":3)");
   EXPECT_EQ(voxel_size, 0.01);
-  EXPECT_FALSE(Config::FromFile(dir.File("missing.yaml")).ok());
+  // A missing config file is a usage error (exit code 2) naming the file.
+  StatusOr<Config> missing = Config::FromFile(dir.File("missing.yaml"));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(missing.status().message().find("missing.yaml"), std::string::npos);
 }
 
 struct TypeErrorCase {
