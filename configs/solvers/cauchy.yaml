@@ -11,4 +11,4 @@ solver:
   loss: cauchy
   loss_scale: 0.02           # metres
 compare:
-  cost_tolerance: 1.0e-6     # relative gap to the CHOLMOD + Cauchy reference
+  cost_tolerance: 1.0e-8     # relative gap to the CHOLMOD + Cauchy reference

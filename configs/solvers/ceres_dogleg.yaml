@@ -7,4 +7,4 @@ solver:
   ceres_linear_solver: sparse_normal_cholesky
   max_iterations: 50
 compare:
-  cost_tolerance: 1.0e-6     # relative gap to the CHOLMOD reference
+  cost_tolerance: 1.0e-8     # relative gap to the CHOLMOD reference

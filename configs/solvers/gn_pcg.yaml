@@ -13,4 +13,4 @@ solver:
 compare:
   # Relative gap (final - reference) / reference to the CHOLMOD reference
   # cost that this config is expected to close (tests/regression).
-  cost_tolerance: 1.0e-3
+  cost_tolerance: 1.0e-6

@@ -12,4 +12,4 @@ solver:
   loss: huber
   loss_scale: 0.02           # metres (sparse and depth residuals)
 compare:
-  cost_tolerance: 1.0e-6     # relative gap to the CHOLMOD + Huber reference
+  cost_tolerance: 1.0e-8     # relative gap to the CHOLMOD + Huber reference

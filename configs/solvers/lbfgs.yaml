@@ -5,9 +5,9 @@
 # further from the optimum.
 solver:
   type: lbfgs
-  max_iterations: 500
+  max_iterations: 300
   lbfgs_memory: 10
   lbfgs_armijo: 1.0e-4
   function_tolerance: 1.0e-12
 compare:
-  cost_tolerance: 1.0e-2     # relative gap to the CHOLMOD reference
+  cost_tolerance: 2.0e-5     # relative gap to the CHOLMOD reference

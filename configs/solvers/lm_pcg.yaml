@@ -10,4 +10,4 @@ solver:
   pcg_relative_tolerance: 1.0e-8
   lm_initial_lambda: 1.0e-4
 compare:
-  cost_tolerance: 1.0e-6     # relative gap to the CHOLMOD reference
+  cost_tolerance: 1.0e-8     # relative gap to the CHOLMOD reference

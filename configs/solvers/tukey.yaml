@@ -11,4 +11,4 @@ solver:
   loss: tukey
   loss_scale: 0.05           # metres
 compare:
-  cost_tolerance: 1.0e-6     # relative gap to the CHOLMOD + Tukey reference
+  cost_tolerance: 1.0e-8     # relative gap to the CHOLMOD + Tukey reference

@@ -3,10 +3,39 @@
 # Measured 2026-12-13 (build-bundling, default options):
 #   synthetic loop 60 frames, Kinect noise: ATE 2.44 mm, mesh mean 8.33 mm
 #   tum_fr1_xyz_300: ATE 16.59 mm (issue target 15 mm, goal 10 mm: not met)
+# Added by the compare helper (build-compare, default options; RPE per frame,
+# evaluate_rpe.py --delta 1 --delta_unit f):
+#   synthetic loop 60 frames: RPE 1.94 mm / 0.0826 deg
+#   synthetic sweep 40 frames 320x240: ATE 1.02 mm, RPE 0.486 mm / 0.0158 deg,
+#     mesh mean 22.7 mm
+#   synthetic fast 40 frames 320x240: ATE 1.03 mm, RPE 0.396 mm / 0.0229 deg,
+#     mesh mean 29.3 mm
+#   tum_fr1_xyz_300: RPE 5.45 mm / 0.520 deg
+#   compare synthetic --frames 44 (gn_pcg, gn_cholmod): keyframe ATE 2.56 mm
+# The solver configs' gaps to the CHOLMOD reference are bounded by each
+# file's compare.cost_tolerance (configs/solvers), not here.
 synthetic_loop:
   ate_rmse_m: 0.004
   mesh_mean_distance_m: 0.0095
+  rpe_translation_rmse_m: 0.0023
+  rpe_rotation_rmse_deg: 0.1
   max_invalid_frames: 0
+synthetic_sweep:
+  ate_rmse_m: 0.0013
+  rpe_translation_rmse_m: 0.0006
+  rpe_rotation_rmse_deg: 0.02
+  mesh_mean_distance_m: 0.026
+  max_invalid_frames: 0
+synthetic_fast:
+  ate_rmse_m: 0.0013
+  rpe_translation_rmse_m: 0.0005
+  rpe_rotation_rmse_deg: 0.028
+  mesh_mean_distance_m: 0.034
+  max_invalid_frames: 0
+compare_synthetic_44:
+  keyframe_ate_rmse_m: 0.0031
 tum_fr1_xyz_300:
   ate_rmse_m: 0.018
+  rpe_translation_rmse_m: 0.0063
+  rpe_rotation_rmse_deg: 0.6
   max_invalid_frames: 0

@@ -58,11 +58,35 @@ StatusOr<AteResult> Ate(const SequenceReader& reader,
   return ComputeAte(gt, est);
 }
 
-TEST(ReconstructRegression, SyntheticLoopWithKinectNoise) {
+// RPE between consecutive frames (evaluate_rpe.py --delta 1 --delta_unit f).
+StatusOr<RpeResult> Rpe(const SequenceReader& reader,
+                        const BundlingResult& result) {
+  Trajectory gt, est;
+  for (const FrameResult& f : result.frames) {
+    const FrameInfo& info = reader.Frame(f.index);
+    if (info.world_from_cam_gt) {
+      gt.push_back({info.timestamp, *info.world_from_cam_gt, true});
+    }
+    est.push_back({f.timestamp, f.world_from_cam, f.valid});
+  }
+  RpeOptions options;
+  options.unit = RpeUnit::kFrames;
+  return ComputeRpe(gt, est, options);
+}
+
+// Bundling + TSDF of a synthetic preset with Kinect noise; checks ATE, RPE,
+// invalid frames and the mesh's mean distance to the scene against the
+// bounds under `key` ("synthetic_loop": synthetic_loop.ate_rmse_m, ...).
+void CheckSynthetic(const std::string& key, TrajectoryPreset preset,
+                    int num_frames, int width) {
   SyntheticSequenceOptions synth;
-  synth.num_frames = 60;
+  synth.num_frames = num_frames;
   synth.sensor = SensorOptions::Kinect();
-  synth.trajectory.preset = TrajectoryPreset::kLoop;
+  synth.trajectory.preset = preset;
+  if (width != synth.camera.width) {
+    synth.camera = synth.camera.Scaled(
+        width, synth.camera.height * width / synth.camera.width);
+  }
   StatusOr<std::unique_ptr<SyntheticSequence>> sequence =
       SyntheticSequence::Create(synth);
   ASSERT_TRUE(sequence.ok()) << sequence.status().message();
@@ -71,14 +95,20 @@ TEST(ReconstructRegression, SyntheticLoopWithKinectNoise) {
   StatusOr<BundlingResult> result =
       RunBundling(**sequence, options, {0, false});
   ASSERT_TRUE(result.ok()) << result.status().message();
-  std::cout << "bundling " << result->frames.size() << " frames in "
+  std::cout << key << ": bundling " << result->frames.size() << " frames ("
+            << synth.camera.width << "x" << synth.camera.height << ") in "
             << timer.ElapsedSeconds() << " s\n";
   StatusOr<AteResult> ate = Ate(**sequence, *result);
   ASSERT_TRUE(ate.ok()) << ate.status().message();
-  Check("synthetic loop ATE RMSE (m)", ate->translation.rmse,
-        "synthetic_loop.ate_rmse_m");
-  Check("synthetic loop invalid frames", result->num_invalid_frames,
-        "synthetic_loop.max_invalid_frames");
+  Check(key + " ATE RMSE (m)", ate->translation.rmse, key + ".ate_rmse_m");
+  StatusOr<RpeResult> rpe = Rpe(**sequence, *result);
+  ASSERT_TRUE(rpe.ok()) << rpe.status().message();
+  Check(key + " RPE translation RMSE per frame (m)", rpe->translation.rmse,
+        key + ".rpe_translation_rmse_m");
+  Check(key + " RPE rotation RMSE per frame (deg)", rpe->rotation.rmse,
+        key + ".rpe_rotation_rmse_deg");
+  Check(key + " invalid frames", result->num_invalid_frames,
+        key + ".max_invalid_frames");
 
   TsdfVolume volume{TsdfOptions()};
   FusionSummary fused;
@@ -93,8 +123,21 @@ TEST(ReconstructRegression, SyntheticLoopWithKinectNoise) {
   StatusOr<MeshEvalResult> accuracy =
       EvaluateMesh(*mesh, (*sequence)->GtMesh(), MeshEvalOptions());
   ASSERT_TRUE(accuracy.ok()) << accuracy.status().message();
-  Check("synthetic loop mesh mean distance to GT (m)", accuracy->accuracy.mean,
-        "synthetic_loop.mesh_mean_distance_m");
+  Check(key + " mesh mean distance to GT (m)", accuracy->accuracy.mean,
+        key + ".mesh_mean_distance_m");
+  std::cout << key << ": total " << timer.ElapsedSeconds() << " s\n";
+}
+
+TEST(ReconstructRegression, SyntheticLoopWithKinectNoise) {
+  CheckSynthetic("synthetic_loop", TrajectoryPreset::kLoop, 60, 640);
+}
+
+TEST(ReconstructRegression, SyntheticSweepWithKinectNoise) {
+  CheckSynthetic("synthetic_sweep", TrajectoryPreset::kSweep, 40, 320);
+}
+
+TEST(ReconstructRegression, SyntheticFastWithKinectNoise) {
+  CheckSynthetic("synthetic_fast", TrajectoryPreset::kFast, 40, 320);
 }
 
 TEST(ReconstructRegression, TumFr1Xyz300) {
@@ -112,6 +155,12 @@ TEST(ReconstructRegression, TumFr1Xyz300) {
   ASSERT_TRUE(ate.ok()) << ate.status().message();
   Check("tum_fr1_xyz_300 ATE RMSE (m)", ate->translation.rmse,
         "tum_fr1_xyz_300.ate_rmse_m");
+  StatusOr<RpeResult> rpe = Rpe(**reader, *result);
+  ASSERT_TRUE(rpe.ok()) << rpe.status().message();
+  Check("tum_fr1_xyz_300 RPE translation RMSE per frame (m)",
+        rpe->translation.rmse, "tum_fr1_xyz_300.rpe_translation_rmse_m");
+  Check("tum_fr1_xyz_300 RPE rotation RMSE per frame (deg)", rpe->rotation.rmse,
+        "tum_fr1_xyz_300.rpe_rotation_rmse_deg");
   Check("tum_fr1_xyz_300 invalid frames", result->num_invalid_frames,
         "tum_fr1_xyz_300.max_invalid_frames");
 }
