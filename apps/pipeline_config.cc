@@ -1,6 +1,7 @@
 #include "apps/pipeline_config.h"
 
 #include "apps/front_end_config.h"
+#include "apps/tracking_config.h"
 #include "solvers/solver_options.h"
 
 namespace bundle {
@@ -116,6 +117,7 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(
       bundling.Get("icp_correspondences", &b.icp_correspondences));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_verify", &b.icp_verify));
+  BUNDLE_RETURN_IF_ERROR(ReadIcpConfig(bundling.Section("icp"), &b.icp));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_verify_max_translation",
                                       &b.icp_verify_max_translation));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_verify_max_rotation_deg",

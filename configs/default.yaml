@@ -81,6 +81,9 @@ bundling:
   icp_verify: true              # chunk verification also runs ICP
   icp_verify_max_translation: 0.03   # m; ICP moving a frame farther fails it
   icp_verify_max_rotation_deg: 3.0   # degrees
+  icp:                          # IcpOptions of both (keys as tracking.icp); on the 80x60 dense cache
+    num_levels: 2
+    iterations_per_level: [10, 10]  # finest level first
 local:                          # intra-chunk solve: 2 GN x 100 PCG
   solver:
     type: gauss_newton
