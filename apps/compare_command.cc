@@ -35,6 +35,7 @@
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
 #include "apps/solver_config.h"
+#include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/eval/html_report.h"
 #include "libbundle/eval/trajectory_eval.h"
@@ -133,12 +134,13 @@ Status LoadPipeline(const CompareArgs& args, PipelineOptions* options) {
   }
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.sets));
   BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, options));
-  // Sections of other commands (tracking: is `bundlekit track`'s) may share
-  // the file; compare reads only the pipeline's.
-  for (const std::string& key : config.Keys()) {
-    if (StartsWith(key, "tracking.")) config.MarkConsumed(key);
-  }
+  // tracking: is `bundlekit track`'s section; checked here too (as
+  // reconstruct does) so that one config file serves every command.
+  TrackerOptions tracking;
+  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, &tracking));
   BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  tracking.tsdf = options->tsdf;
+  BUNDLE_RETURN_IF_ERROR(ValidateOptions(tracking));
   options->bundling.num_threads = args.threads;
   options->synth.num_threads = args.threads;
   if (args.frames > 0 && args.input == "synthetic") {
