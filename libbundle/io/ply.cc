@@ -468,6 +468,21 @@ StatusOr<TriangleMesh> ReadPly(const std::string& path) {
   const std::string& data = *contents;
   Header header;
   BUNDLE_RETURN_IF_ERROR(ParseHeader(path, data, &header));
+  // Every entry of an element takes at least one byte of the body: a larger
+  // count is a corrupt header, not a reason to allocate (or loop) that much.
+  const size_t body_bytes =
+      data.size() - std::min(data.size(), header.body_offset);
+  size_t claimed = 0;
+  for (const Element& element : header.elements) {
+    if (element.count > body_bytes - claimed) {
+      return DataError(path + ": element '" + element.name + "' has " +
+                       std::to_string(element.count) +
+                       " entries but the body holds only " +
+                       std::to_string(body_bytes - claimed) +
+                       " more bytes (truncated or corrupt file)");
+    }
+    claimed += element.count;
+  }
 
   std::unique_ptr<BodyReader> reader;
   if (header.encoding == Encoding::kAscii) {

@@ -222,6 +222,13 @@ TEST(Ply, BadFilesGiveClearMessages) {
       {"ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty "
        "float y\nproperty float z\nend_header\n0 zero 0\n",
        "mesh.ply:8: cannot parse 'zero'"},
+      // A count no body of this size can hold is rejected before any
+      // allocation: a corrupt header must not exhaust memory.
+      {"ply\nformat binary_little_endian 1.0\nelement vertex 1000000000000\n"
+       "property float x\nproperty float y\nproperty float z\nend_header\n"
+       "abc",
+       "element 'vertex' has 1000000000000 entries but the body holds only "
+       "3 more bytes"},
   };
   ScopedTempDir dir;
   const std::string path = dir.File("mesh.ply");
