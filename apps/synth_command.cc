@@ -76,7 +76,7 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
       "gt_mesh.ply, scene.json)");
   auto args = std::make_shared<SynthArgs>();
   sub->add_option("--out", args->out, "Output folder")->required();
-  sub->add_option("--scene", args->scene, "room | desk | corridor")
+  sub->add_option("--scene", args->scene, "room | desk | corridor | half_plain")
       ->capture_default_str();
   sub->add_option("--trajectory", args->trajectory, "loop | sweep | fast")
       ->capture_default_str();

@@ -442,6 +442,97 @@ Scene MakeCorridor(uint32_t seed) {
   return scene;
 }
 
+Scene MakeHalfPlainRoom(uint32_t seed) {
+  Scene scene;
+  scene.name = "half_plain";
+  SceneBuilder b(&scene);
+  b.seed_ = seed;
+  Material plain =
+      MakeMaterial(TextureType::kPlain, kPlainWall, kPlainWall, 1.0, 1);
+  plain.lit = false;
+  const double x0 = -2.0, x1 = 2.0, y0 = -1.5, y1 = 1.5, h = 2.5;
+  const double floor_split = 0.5;  // the plain floor reaches under the camera
+  // Floor and ceiling in a plain west and a textured east part.
+  b.Quad("floor_west", Vector3d(0.5 * (x0 + floor_split), 0.0, 0.0),
+         Vector3d::UnitZ(), floor_split - x0, y1 - y0, plain,
+         Vector3d::UnitY());
+  b.Quad("floor_east", Vector3d(0.5 * (floor_split + x1), 0.0, 0.0),
+         Vector3d::UnitZ(), x1 - floor_split, y1 - y0,
+         MakeMaterial(TextureType::kStripes, kWoodLight, kWoodDark, 0.12, 4),
+         Vector3d::UnitY());
+  b.Quad("ceiling_west", Vector3d(0.5 * x0, 0.0, h), -Vector3d::UnitZ(), -x0,
+         y1 - y0, plain, Vector3d::UnitY());
+  b.Quad("ceiling_east", Vector3d(0.5 * x1, 0.0, h), -Vector3d::UnitZ(), x1,
+         y1 - y0,
+         MakeMaterial(TextureType::kNoise, kWhite, Vector3d(0.7, 0.7, 0.68),
+                      0.6, 3),
+         Vector3d::UnitY());
+  // Walls: the west one and the west halves of north and south plain.
+  b.Quad("wall_west", Vector3d(x0, 0.0, 0.5 * h), Vector3d::UnitX(), y1 - y0, h,
+         plain);
+  b.Quad("wall_north_west", Vector3d(0.5 * x0, y1, 0.5 * h), -Vector3d::UnitY(),
+         -x0, h, plain);
+  b.Quad("wall_south_west", Vector3d(0.5 * x0, y0, 0.5 * h), Vector3d::UnitY(),
+         -x0, h, plain);
+  b.Quad("wall_north_east", Vector3d(0.5 * x1, y1, 0.5 * h), -Vector3d::UnitY(),
+         x1, h,
+         MakeMaterial(TextureType::kNoise, Vector3d(0.75, 0.62, 0.45),
+                      Vector3d(0.35, 0.3, 0.25), 0.25, 5));
+  b.Quad("wall_south_east", Vector3d(0.5 * x1, y0, 0.5 * h), Vector3d::UnitY(),
+         x1, h,
+         MakeMaterial(TextureType::kBlobs, Vector3d(0.7, 0.72, 0.6), kDarkGrey,
+                      0.2, 4));
+  b.Quad("wall_east", Vector3d(x1, 0.0, 0.5 * h), -Vector3d::UnitX(), y1 - y0,
+         h, MakeMaterial(TextureType::kPoster, kWhite, kDarkGrey, 0.3, 4));
+  b.Quad("poster_north", Vector3d(1.0, y1 - 0.003, 1.5), -Vector3d::UnitY(),
+         1.0, 0.7,
+         MakeMaterial(TextureType::kPoster, kWhite, kDarkGrey, 0.12, 4));
+  b.Quad("poster_south", Vector3d(1.0, y0 + 0.003, 1.4), Vector3d::UnitY(), 0.8,
+         1.0, MakeMaterial(TextureType::kPoster, kWhite, kDarkGrey, 0.15, 4));
+  // Plain solids in the west half: boxes at several yaws, steps in the
+  // north-west corner, a pillar and a ball.
+  b.Box("block_a", Vector3d(-1.2, -0.2, 0.35), Vector3d(0.6, 0.5, 0.7), 0.4,
+        plain);
+  b.Box("block_b", Vector3d(-0.6, 0.7, 0.2), Vector3d(0.4, 0.4, 0.4), -0.3,
+        plain);
+  b.Box("block_c", Vector3d(-1.5, -1.0, 0.5), Vector3d(0.5, 0.6, 1.0), 0.0,
+        plain);
+  for (int i = 0; i < 3; ++i) {
+    const double height = 0.25 * (i + 1);
+    b.Box("step_" + std::to_string(i),
+          Vector3d(-1.8, 1.2 - 0.3 * i, 0.5 * height),
+          Vector3d(0.4, 0.3, height), 0.0, plain);
+  }
+  b.Cylinder("pillar", Vector3d(-0.9, 0.9, 0.6), 0.15, 1.2, plain);
+  b.Sphere("ball", Vector3d(-0.7, -0.5, 0.25), 0.25, plain);
+  b.Box("shelf", Vector3d(-1.9, 0.0, 1.6), Vector3d(0.2, 1.0, 0.05), 0.0,
+        plain);
+  // Textured solids in the east half.
+  b.Box("chest", Vector3d(1.4, 1.0, 0.25), Vector3d(0.5, 0.5, 0.5), 0.2,
+        MakeMaterial(TextureType::kNoise, Vector3d(0.3, 0.5, 0.3),
+                     Vector3d(0.8, 0.75, 0.5), 0.1, 5));
+  b.Box("crate", Vector3d(1.3, -0.9, 0.2), Vector3d(0.4, 0.4, 0.4), -0.4,
+        MakeMaterial(TextureType::kChecker, kWhite, kDarkGrey, 0.04, 2));
+  b.Cylinder("bin", Vector3d(0.8, 1.1, 0.3), 0.18, 0.6,
+             MakeMaterial(TextureType::kStripes, kGrey, kDarkGrey, 0.08, 3));
+  b.Sphere("beach_ball", Vector3d(1.6, 0.0, 0.2), 0.2,
+           MakeMaterial(TextureType::kBlobs, Vector3d(0.9, 0.6, 0.1),
+                        Vector3d(0.1, 0.3, 0.8), 0.1, 3));
+  b.Light(Vector3d(0.5, 0.3, 2.3), 0.55);
+  b.Light(Vector3d(-1.2, -0.6, 2.2), 0.35);
+  scene.ambient = 0.4;
+
+  SceneAnchors& a = scene.anchors;
+  a.orbit_center = Vector3d(0.0, 0.0, 0.0);
+  a.orbit_radii = Vector2d(1.3, 0.95);
+  a.eye_height = 1.45;
+  a.look_target = Vector3d(0.0, 0.0, 0.8);
+  a.sweep_start = Vector3d(-0.6, -0.75, 1.3);
+  a.sweep_end = Vector3d(0.6, -0.75, 1.3);
+  a.sweep_view_direction = Vector3d(0.0, 1.0, -1.1);
+  return scene;
+}
+
 // Adds a grid-tessellated parametric patch: point(s, t) and normal(s, t) in
 // object coordinates for s, t in [0, 1], with ns x nt cells.
 template <typename PointFn, typename NormalFn>
@@ -522,17 +613,19 @@ std::string ScenePresetName(ScenePreset preset) {
       return "desk";
     case ScenePreset::kCorridor:
       return "corridor";
+    case ScenePreset::kHalfPlain:
+      return "half_plain";
   }
   return "unknown";
 }
 
 StatusOr<ScenePreset> ParseScenePreset(const std::string& name) {
-  for (ScenePreset p :
-       {ScenePreset::kRoom, ScenePreset::kDesk, ScenePreset::kCorridor}) {
+  for (ScenePreset p : {ScenePreset::kRoom, ScenePreset::kDesk,
+                        ScenePreset::kCorridor, ScenePreset::kHalfPlain}) {
     if (name == ScenePresetName(p)) return p;
   }
   return InvalidArgument("scene = '" + name +
-                         "'; must be one of room, desk, corridor");
+                         "'; must be one of room, desk, corridor, half_plain");
 }
 
 bool Scene::Validate(std::string* error) const {
@@ -583,6 +676,8 @@ Scene MakeScene(ScenePreset preset, uint32_t seed) {
       return MakeRoom(seed, /*desk=*/true);
     case ScenePreset::kCorridor:
       return MakeCorridor(seed);
+    case ScenePreset::kHalfPlain:
+      return MakeHalfPlainRoom(seed);
   }
   return MakeRoom(seed, false);
 }
@@ -676,8 +771,9 @@ Vector3d SceneRayCaster::Shade(int primitive, const Vector3d& point_in_world,
                                const Vector3d& normal_in_world,
                                const Vector2d& uv,
                                const Vector3d& point_in_object) const {
-  const Vector3d albedo = EvaluateMaterial(
-      scene_.primitives[primitive].material, uv, point_in_object);
+  const Material& material = scene_.primitives[primitive].material;
+  const Vector3d albedo = EvaluateMaterial(material, uv, point_in_object);
+  if (!material.lit) return albedo.cwiseMin(1.0);
   double irradiance = scene_.ambient;
   for (const PointLight& light : scene_.lights) {
     const Vector3d to_light = light.position_in_world - point_in_world;

@@ -66,10 +66,22 @@ struct SceneAnchors {
   Vector3d sweep_view_direction = Vector3d(0.0, 1.0, -1.0);
 };
 
-enum class ScenePreset { kRoom, kDesk, kCorridor };
+// room:       a 4 x 3 m room, textured walls, a table with clutter, a plain
+//             wall and cabinet;
+// desk:       the same room, denser clutter, cameras closer to the table;
+// corridor:   an 8 m corridor (a degenerate case for ICP: sliding along it);
+// half_plain: the room's west half (x < 0; the floor to x < 0.5) is one
+//             unlit plain colour -- walls, floor, ceiling, boxes, steps, a
+//             pillar and a ball -- and its east half is textured. The loop
+//             camera looks into the plain half for about the middle half of
+//             its first half turn: keypoints fail there, while the corner's
+//             walls, the floor and the solids pin all six degrees of freedom
+//             for ICP.
+enum class ScenePreset { kRoom, kDesk, kCorridor, kHalfPlain };
 
 std::string ScenePresetName(ScenePreset preset);
-// "room" | "desk" | "corridor"; InvalidArgument naming the allowed values.
+// "room" | "desk" | "corridor" | "half_plain"; InvalidArgument naming the
+// allowed values.
 StatusOr<ScenePreset> ParseScenePreset(const std::string& name);
 
 struct Scene {

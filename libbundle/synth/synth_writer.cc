@@ -107,7 +107,8 @@ std::string SceneDescriptionJson(const SyntheticSequence& sequence) {
                        {"color_b", Vec(p.material.color_b)},
                        {"scale_m", p.material.scale_m},
                        {"octaves", p.material.octaves},
-                       {"seed", p.material.seed}}}});
+                       {"seed", p.material.seed},
+                       {"lit", p.material.lit}}}});
   }
   ordered_json lights = ordered_json::array();
   for (const PointLight& l : scene.lights) {

@@ -44,6 +44,12 @@ struct Material {
   int octaves = 4;
   // Seed of this material's noise and palette.
   uint32_t seed = 1;
+  // Shaded by the scene's lights (Lambertian + ambient). false: the albedo
+  // as is, the same brightness for every orientation, as under uniform
+  // diffuse light; solids of one unlit plain material then show no edges in
+  // the colour image at all (the textureless segment of the half_plain
+  // scene), while the depth still shows their geometry.
+  bool lit = true;
 
   // Checks the ranges; messages name the key, e.g.
   // "material.scale_m = 0; must be > 0".

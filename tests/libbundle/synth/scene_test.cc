@@ -18,8 +18,8 @@ int FindPrimitive(const Scene& scene, const std::string& name) {
 }
 
 TEST(Scene, PresetsValidate) {
-  for (ScenePreset preset :
-       {ScenePreset::kRoom, ScenePreset::kDesk, ScenePreset::kCorridor}) {
+  for (ScenePreset preset : {ScenePreset::kRoom, ScenePreset::kDesk,
+                             ScenePreset::kCorridor, ScenePreset::kHalfPlain}) {
     const Scene scene = MakeScene(preset, 3);
     std::string error;
     EXPECT_TRUE(scene.Validate(&error)) << ScenePresetName(preset) << error;
@@ -30,11 +30,51 @@ TEST(Scene, PresetsValidate) {
 
 TEST(Scene, ParsePresetNamesAllowedValues) {
   EXPECT_TRUE(ParseScenePreset("corridor").ok());
+  EXPECT_EQ(ParseScenePreset("half_plain").value(), ScenePreset::kHalfPlain);
   const StatusOr<ScenePreset> bad = ParseScenePreset("kitchen");
   ASSERT_FALSE(bad.ok());
   EXPECT_EQ(bad.status().code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(bad.status().message(),
-            "scene = 'kitchen'; must be one of room, desk, corridor");
+            "scene = 'kitchen'; must be one of room, desk, corridor, "
+            "half_plain");
+}
+
+TEST(Scene, HalfPlainLooksUniformIntoTheWestHalf) {
+  // From the loop's east point, every ray towards the west half hits an
+  // unlit plain primitive, and the colours differ by at most the plain
+  // texture's 3 % (no shading edges between faces): nothing for a keypoint
+  // detector. Towards the east, the textured walls are lit.
+  const Scene scene = MakeScene(ScenePreset::kHalfPlain, 0);
+  const SceneRayCaster caster(scene);
+  const Vector3d eye(1.3, 0.0, 1.45);
+  const Vector3d forward = (Vector3d(-2.0, 0.0, 0.8) - eye).normalized();
+  const Vector3d right = forward.cross(Vector3d::UnitZ()).normalized();
+  const Vector3d up = right.cross(forward);
+  double lo = 1e9, hi = 0;
+  int hits = 0;
+  for (int i = -10; i <= 10; ++i) {
+    for (int j = -8; j <= 8; ++j) {
+      const Vector3d d =
+          (forward + std::tan(0.05 * i) * right + std::tan(0.05 * j) * up)
+              .normalized();
+      RayHit hit;
+      ASSERT_TRUE(caster.Intersect(eye, d, 0.0, 10.0, &hit));
+      const Material& m = scene.primitives[hit.primitive].material;
+      EXPECT_EQ(m.type, TextureType::kPlain)
+          << scene.primitives[hit.primitive].name;
+      EXPECT_FALSE(m.lit) << scene.primitives[hit.primitive].name;
+      const double grey = caster.Shade(hit).mean();
+      lo = std::min(lo, grey);
+      hi = std::max(hi, grey);
+      ++hits;
+    }
+  }
+  EXPECT_EQ(hits, 21 * 17);
+  EXPECT_LT((hi - lo) / lo, 0.035) << lo << " " << hi;
+  const int east = FindPrimitive(scene, "wall_east");
+  ASSERT_GE(east, 0);
+  EXPECT_TRUE(scene.primitives[east].material.lit);
+  EXPECT_NE(scene.primitives[east].material.type, TextureType::kPlain);
 }
 
 TEST(Scene, ValidateNamesPrimitiveAndKey) {
