@@ -228,6 +228,21 @@ class SensSequenceReader : public FrameListReader {
         std::to_string(data.depth_offset) + ")";
     const uint64_t raw_size =
         uint64_t{header_.depth_width} * header_.depth_height * 2;
+    // Check the sizes before allocating: a corrupt header must not make us
+    // allocate gigabytes. zlib expands by at most 1032:1 (its deflate limit).
+    if (header_.depth_compression != kDepthZlib &&
+        depth_bytes.size() != raw_size) {
+      return DataError(depth_source + ": raw depth has " +
+                       std::to_string(depth_bytes.size()) +
+                       " bytes; expected " + std::to_string(raw_size));
+    }
+    if (header_.depth_compression == kDepthZlib &&
+        raw_size > 1032 * static_cast<uint64_t>(depth_bytes.size()) + 64) {
+      return DataError(depth_source + ": zlib data is corrupt (" +
+                       std::to_string(depth_bytes.size()) +
+                       " bytes cannot hold " + std::to_string(raw_size) +
+                       " bytes of depth)");
+    }
     cv::Mat raw(static_cast<int>(header_.depth_height),
                 static_cast<int>(header_.depth_width), CV_16UC1);
     if (header_.depth_compression == kDepthZlib) {
@@ -244,11 +259,6 @@ class SensSequenceReader : public FrameListReader {
                          ")");
       }
     } else {
-      if (depth_bytes.size() != raw_size) {
-        return DataError(depth_source + ": raw depth has " +
-                         std::to_string(depth_bytes.size()) +
-                         " bytes; expected " + std::to_string(raw_size));
-      }
       std::memcpy(raw.data, depth_bytes.data(), raw_size);
     }
     DepthEncoding encoding;

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -167,6 +168,30 @@ TEST(Sens, CorruptDepthDataIsReportedOnRead) {
       << frame.status().message();
   EXPECT_NE(frame.status().message().find("zlib"), std::string::npos);
   EXPECT_TRUE((*reader)->ReadFrame(0).ok());
+}
+
+TEST(Sens, HugeDepthSizeInTheHeaderIsRejectedBeforeAllocating) {
+  ScopedTempDir dir;
+  std::unique_ptr<SequenceReader> tum = OpenTumFixture(dir.File("tum"));
+  const std::string path = dir.File("scene.sens");
+  ASSERT_TRUE(WriteSens(path, *tum).ok());
+  StatusOr<std::string> bytes = ReadFileToString(path);
+  ASSERT_TRUE(bytes.ok());
+  // Depth width and height follow version, name ("bundlekit"), 4 matrices,
+  // 2 compression ints and the colour size: 100000 x 100000 would be 20 GB.
+  std::string corrupt = *bytes;
+  const uint32_t huge = 100000;
+  const size_t offset = 4 + 8 + 9 + 4 * 64 + 2 * 4 + 2 * 4;
+  std::memcpy(&corrupt[offset], &huge, 4);
+  std::memcpy(&corrupt[offset + 4], &huge, 4);
+  WriteTextFile(path, corrupt);
+  StatusOr<std::unique_ptr<SequenceReader>> reader = OpenSequence(path);
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  StatusOr<RgbdFrame> frame = (*reader)->ReadFrame(0);
+  ASSERT_FALSE(frame.ok());
+  EXPECT_NE(frame.status().message().find("cannot hold 20000000000 bytes"),
+            std::string::npos)
+      << frame.status().message();
 }
 
 // Appends the bytes of a POD to `out`.
