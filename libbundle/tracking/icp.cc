@@ -664,6 +664,27 @@ void CollectLevel(const IcpLevel& level, std::vector<Vector3d>* points,
   }
 }
 
+// The samples of every valid point of a level, in pixel order.
+void AllSamples(const IcpLevel& level, bool want_intensity,
+                std::vector<Sample>* samples) {
+  samples->clear();
+  samples->reserve(level.vertices.total());
+  const bool intensity = want_intensity && !level.intensity.empty();
+  for (int v = 0; v < level.vertices.rows; ++v) {
+    const cv::Vec3f* vrow = level.vertices.ptr<cv::Vec3f>(v);
+    const cv::Vec3f* nrow = level.normals.ptr<cv::Vec3f>(v);
+    const float* irow = intensity ? level.intensity.ptr<float>(v) : nullptr;
+    for (int u = 0; u < level.vertices.cols; ++u) {
+      if (!IsFinite(vrow[u]) || !IsFinite(nrow[u])) continue;
+      Sample s;
+      s.point = ToVector(vrow[u]);
+      s.normal = ToVector(nrow[u]);
+      if (irow != nullptr) s.intensity = irow[u];
+      samples->push_back(s);
+    }
+  }
+}
+
 std::vector<Sample> MakeSamples(const std::vector<Vector3d>& points,
                                 const std::vector<Vector3d>& normals,
                                 const std::vector<double>* intensities,
@@ -1152,15 +1173,20 @@ StatusOr<IcpSummary> AlignFrames(const IcpFrame& source, const IcpFrame& target,
   auto prepare = [&](int l, std::vector<Sample>* samples,
                      std::unique_ptr<Target>* tgt,
                      std::unique_ptr<IcpPointCloud>* cloud) {
-    std::vector<Vector3d> points, normals;
-    std::vector<Eigen::Vector2i> pixels;
-    std::vector<double> intensities;
-    CollectLevel(source.levels[l], &points, &normals, &pixels,
-                 want_intensity ? &intensities : nullptr);
-    const std::vector<int> indices =
-        SelectSamples(points, normals, pixels, options);
-    *samples = MakeSamples(points, normals,
-                           want_intensity ? &intensities : nullptr, indices);
+    if (options.sampling == IcpSampling::kAll) {
+      // Every valid point: straight from the maps (SelectSamples' kAll).
+      AllSamples(source.levels[l], want_intensity, samples);
+    } else {
+      std::vector<Vector3d> points, normals;
+      std::vector<Eigen::Vector2i> pixels;
+      std::vector<double> intensities;
+      CollectLevel(source.levels[l], &points, &normals, &pixels,
+                   want_intensity ? &intensities : nullptr);
+      const std::vector<int> indices =
+          SelectSamples(points, normals, pixels, options);
+      *samples = MakeSamples(points, normals,
+                             want_intensity ? &intensities : nullptr, indices);
+    }
     if (options.association == IcpAssociation::kProjective) {
       *tgt = std::make_unique<ProjectiveTarget>(target.levels[l],
                                                 options.border_pixels >> l);
