@@ -7,6 +7,8 @@ option(BUNDLE_BUILD_TESTS "Build the unit and regression tests" ON)
 option(BUNDLE_BUILD_BENCHMARKS "Build the Google Benchmark programs" OFF)
 set(BUNDLE_SANITIZE "" CACHE STRING
     "Comma-separated sanitizers for every target, e.g. address,undefined")
+option(BUNDLE_BUILD_FUZZERS
+       "Build the libFuzzer targets of tests/fuzz (clang only)" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
@@ -21,6 +23,16 @@ if(BUNDLE_SANITIZE)
   add_compile_options(-fsanitize=${BUNDLE_SANITIZE} -fno-omit-frame-pointer
                       -fno-sanitize-recover=all)
   add_link_options(-fsanitize=${BUNDLE_SANITIZE})
+endif()
+if(BUNDLE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "BUNDLE_BUILD_FUZZERS needs clang's libFuzzer: "
+                        "configure with -DCMAKE_CXX_COMPILER=clang++-14")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer
+  # (tests/fuzz).
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_link_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # ---------------------------------------------------------------------------
