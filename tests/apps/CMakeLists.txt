@@ -28,3 +28,7 @@ bundle_add_test(SOURCE front_end_config_test.cc
   DEPS Bundle::correspondences Bundle::io)
 target_sources(test_apps_front_end_config_test PRIVATE
   ${PROJECT_SOURCE_DIR}/apps/front_end_config.cc)
+# Config mapping of bundlekit track's tracking: section.
+bundle_add_test(SOURCE tracking_config_test.cc DEPS Bundle::tracking Bundle::io)
+target_sources(test_apps_tracking_config_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/apps/tracking_config.cc)
