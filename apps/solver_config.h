@@ -57,7 +57,8 @@ nlohmann::ordered_json SolverSummaryJson(const SolverSummary& summary,
 
 // Cost against iteration number (by_time = false) or cumulative time in
 // seconds (by_time = true), one point per accepted iteration record
-// (iteration 0 is the initial cost at time 0).
+// (iteration 0 is the initial cost, at the time set-up and the first
+// evaluation took).
 ChartSeries ConvergenceSeries(const std::string& name,
                               const SolverSummary& summary, bool by_time);
 

@@ -155,7 +155,7 @@ void DrawAxes(const ChartPanel& panel, const std::string& x_label,
           SvgNumber(panel.top + panel.height + 34) +
           "\" text-anchor=\"middle\">" + XmlEscape(x_label) + "</text>\n";
   const double ly = panel.top + panel.height / 2;
-  const double lx = panel.left - 52;
+  const double lx = panel.left - panel.y_label_offset;
   *svg += "<text x=\"" + SvgNumber(lx) + "\" y=\"" + SvgNumber(ly) +
           "\" text-anchor=\"middle\" transform=\"rotate(-90 " + SvgNumber(lx) +
           " " + SvgNumber(ly) + ")\">" + XmlEscape(y_label) + "</text>\n";
@@ -219,7 +219,8 @@ std::string RenderLineChartSvg(const std::vector<ChartSeries>& series,
   const double title_height = options.title.empty() ? 8 : 30;
   // Legend rows of up to three entries.
   const int legend_rows = static_cast<int>((series.size() + 2) / 3);
-  panel.left = 80;
+  panel.left = 100;
+  panel.y_label_offset = 86;
   panel.top = title_height + 18 * legend_rows + 10;
   panel.width = options.width - panel.left - 20;
   panel.height = std::max(40.0, options.height - panel.top - 48);

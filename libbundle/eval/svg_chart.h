@@ -49,6 +49,8 @@ struct DataRange {
 struct ChartPanel {
   double left = 0, top = 0, width = 0, height = 0;  // pixels
   DataRange x, y;                                   // data
+  // Distance of the rotated y-axis label left of the panel, pixels.
+  double y_label_offset = 52;
   double PixelX(double v) const {
     return left + (v - x.min) / x.Size() * width;
   }
