@@ -14,6 +14,7 @@
 #include "apps/interruptible_reader.h"
 #include "apps/pipeline_config.h"
 #include "apps/reconstruct_report.h"
+#include "apps/solver_config.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/bundling/reconstruction.h"
@@ -47,19 +48,6 @@ struct ReconstructArgs {
   int threads = 0;
   bool quiet = false;
 };
-
-Json SummaryJson(const SolverSummary& s) {
-  Json j;
-  j["solver"] = s.solver;
-  j["termination"] = TerminationTypeName(s.termination);
-  j["message"] = s.message;
-  j["iterations"] = s.iterations;
-  j["initial_cost"] = s.initial_cost;
-  j["final_cost"] = s.final_cost;
-  j["linear_iterations"] = s.total_linear_iterations;
-  j["time_s"] = s.total_time_s;
-  return j;
-}
 
 Json StatsJson(const CorrespondenceStats& c) {
   Json j;
@@ -308,7 +296,8 @@ Status RunReconstruct(const ReconstructArgs& args) {
     j["max_residual_m"] = c.max_residual;
     j["correspondences"] = StatsJson(c.correspondences);
     Json solves = Json::array();
-    for (const SolverSummary& s : c.solves) solves.push_back(SummaryJson(s));
+    for (const SolverSummary& s : c.solves)
+      solves.push_back(SolverSummaryJson(s, false));
     j["solves"] = solves;
     chunks.push_back(j);
     local_total.num_pairs += c.correspondences.num_pairs;
@@ -336,7 +325,8 @@ Status RunReconstruct(const ReconstructArgs& args) {
     if (!l.message.empty()) j["message"] = l.message;
     j["correspondences"] = StatsJson(l.correspondences);
     Json solves = Json::array();
-    for (const SolverSummary& s : l.solves) solves.push_back(SummaryJson(s));
+    for (const SolverSummary& s : l.solves)
+      solves.push_back(SolverSummaryJson(s, false));
     j["solves"] = solves;
     return j;
   };
