@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "apps/commands.h"
+#include "apps/pipeline_config.h"
 #include "libbundle/io/config.h"
 #include "solvers/nist.h"
 #include "solvers/solver_options.h"
@@ -44,17 +45,7 @@ Status BuildOptions(const NistArgs& args, SolverOptions* options) {
   Config config;
   if (!args.config.empty()) BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.overrides));
-  for (const std::string& key : SolverOptionKeys()) {
-    const std::string full = "solver." + key;
-    if (!config.Has(full)) continue;
-    std::string value;
-    BUNDLE_RETURN_IF_ERROR(config.Get(full, &value));
-    const Status status = SetSolverOption(full, value, options);
-    if (!status.ok()) {
-      return InvalidArgument(status.message() + " (" + config.Origin(full) +
-                             ")");
-    }
-  }
+  BUNDLE_RETURN_IF_ERROR(ReadSolverSection(config.Section(""), options));
   BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
   return ValidateOptions(*options);
 }
