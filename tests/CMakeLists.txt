@@ -17,6 +17,10 @@ function(bundle_add_test)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 120)
   endif()
+  if(BUNDLE_SANITIZE)
+    # Sanitized code runs a few times slower.
+    math(EXPR ARG_TIMEOUT "${ARG_TIMEOUT} * 4")
+  endif()
   set_tests_properties(${folder}/${stem} PROPERTIES TIMEOUT ${ARG_TIMEOUT}
       ENVIRONMENT "BUNDLE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data;OMP_NUM_THREADS=2")
   if(ARG_LABELS)
