@@ -85,6 +85,47 @@ TEST(Icp, SymmetricConvergesFasterThanPointToPlaneOnCurvedScene) {
   }
 }
 
+TEST(Icp, FusedNormalEquationsMatchStoredPairs) {
+  // Without median rejection point-to-plane and symmetric sum their normal
+  // equations while associating (symmetric rows about the origin, moved to
+  // the centroid afterwards); a median factor that rejects nothing takes the
+  // stored-pairs path. Both must give the same poses and summaries.
+  // Geometry only on the curved scene; with the colour term on a textured
+  // plane moving in its plane.
+  const Pose3d curved_truth = Motion(6.0, 0.05);
+  const FramePair curved = Render(testing::CurvedScene(), curved_truth, 3);
+  const Pose3d plane_truth(
+      Eigen::Quaterniond(Eigen::AngleAxisd(1.5 * kDeg, Vector3d::UnitZ())),
+      Vector3d(0.02, -0.015, 0.0));
+  const FramePair plane = Render(testing::TexturedPlane(), plane_truth, 3);
+  for (IcpMetric metric : {IcpMetric::kPointToPlane, IcpMetric::kSymmetric}) {
+    for (double color_weight : {0.0, 0.01}) {
+      const FramePair& frames = color_weight > 0 ? plane : curved;
+      const Pose3d& truth = color_weight > 0 ? plane_truth : curved_truth;
+      IcpOptions fused = TestOptions(metric);
+      fused.color_weight = color_weight;
+      IcpOptions stored = fused;
+      stored.median_rejection_factor = 1e9;
+      Pose3d a = Pose3d::Identity();
+      Pose3d b = Pose3d::Identity();
+      const StatusOr<IcpSummary> sa =
+          AlignFrames(frames.source, frames.target, fused, &a);
+      const StatusOr<IcpSummary> sb =
+          AlignFrames(frames.source, frames.target, stored, &b);
+      ASSERT_TRUE(sa.ok()) << sa.status().ToString();
+      ASSERT_TRUE(sb.ok()) << sb.status().ToString();
+      EXPECT_EQ(sa->total_iterations, sb->total_iterations)
+          << IcpMetricName(metric);
+      EXPECT_EQ(sa->num_inliers, sb->num_inliers);
+      EXPECT_NEAR(sa->final_rms, sb->final_rms, 1e-12);
+      EXPECT_LT((a.translation() - b.translation()).norm(), 1e-9)
+          << IcpMetricName(metric) << " colour " << color_weight;
+      EXPECT_LT(RotationAngle(a.Inverse() * b), 1e-9);
+      EXPECT_LT(TranslationError(a, truth), 1e-3);
+    }
+  }
+}
+
 // Smallest / largest eigenvalue of Gelfand's constraint covariance.
 double StabilityRatio(const IcpPointCloud& cloud,
                       const std::vector<int>& indices) {
