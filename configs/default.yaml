@@ -69,8 +69,8 @@ filters:
 bundling:
   chunk_size: 11                # frames per chunk (BundleFusion 11)
   chunk_overlap: 1              # frames shared by consecutive chunks
-  keyframe_max_features: 2048   # merged keypoints a keyframe carries
-  global_max_candidates: 0      # earlier keyframes matched per keyframe, nearest by predicted pose; 0 = all
+  keyframe_max_features: 1024   # merged keypoints a keyframe carries
+  global_max_candidates: 12     # earlier keyframes matched per keyframe, nearest by predicted pose; 0 = all
   min_frame_keypoints: 5        # fewer: the frame has no usable features
   min_frame_valid_depth_fraction: 0.05  # of dense-cache pixels
   verify_max_error: 0.075       # chunk verification RMS limit, m
@@ -120,7 +120,7 @@ refine:                         # all frames, sparse + dense (beyond BF)
   color_weight: 0.0
   dense_pixel_stride: 2
   max_neighbor_offset: 8        # dense pairs j-1, j-2, j-4, j-8 + loops
-  dense_chunk_pairs: true       # also every other matched chunk pair
+  dense_chunk_pairs: true       # also every other matched chunk pair (false: less memory)
   max_view_angle_deg: 60.0
   min_valid_fraction: 0.2
   max_pose_change: 0.1          # m; larger: refinement rejected

@@ -62,7 +62,10 @@ struct RefineOptions {
   double min_valid_fraction = 0.2;   // of frame j's valid dense pixels
   // Dense pairs also for every other chunk pair with sparse matches
   // (offsets not a power of two); false keeps the powers of two and the
-  // keyframe pairs only.
+  // keyframe pairs only. false saves memory (fr1/xyz 300: 2218 -> 1435
+  // pairs, peak 1364 -> 991 MB; the refinement's dense residuals are most of
+  // the peak) but costs accuracy on fast motion (synthetic fast 40 frames:
+  // ATE 1.15 -> 1.65 mm).
   bool dense_chunk_pairs = true;
   // The refinement is rejected (poses kept from propagation) when a frame
   // moves more than this from its propagated pose (metres).
@@ -81,10 +84,10 @@ struct BundlingOptions {
   // earlier keyframes, the nearest by pose predicted from the chunk chain
   // (camera distance in metres + view angle / 30 degrees; the previous
   // keyframe always); 0 = all earlier keyframes (BundleFusion).
-  int global_max_candidates = 0;
+  int global_max_candidates = 12;
   // Merged keypoints a keyframe carries at most (tracks seen in more chunk
   // frames first).
-  int keyframe_max_features = 2048;
+  int keyframe_max_features = 1024;
   // A frame with fewer keypoints or valid dense pixels than these has no
   // usable features / depth and is written as invalid.
   int min_frame_keypoints = 5;

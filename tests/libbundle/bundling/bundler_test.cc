@@ -277,6 +277,8 @@ TEST(Bundler, GlobalCandidatesAndRefinePairsAreCapped) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
   BundlingOptions options = TestOptions();
   options.chunk_size = 6;  // chunks [0, 5], [5, 10], [10, 15], [15, 20]
+  options.global_max_candidates = 0;
+  options.refine.dense_chunk_pairs = true;
   StatusOr<BundlingResult> all = RunBundling(*sequence, options, {0, false});
   ASSERT_TRUE(all.ok()) << all.status().message();
   ASSERT_EQ(all->chunks.size(), 4u);
