@@ -34,7 +34,9 @@ BundlingOptions TestOptions() {
   return options;
 }
 
-double AteRmse(const SequenceReader& reader, const BundlingResult& result) {
+// ATE position errors of the valid frames (metres); 1e9 when it fails.
+ErrorStats AteErrors(const SequenceReader& reader,
+                     const BundlingResult& result) {
   Trajectory gt, est;
   for (const FrameResult& f : result.frames) {
     gt.push_back({f.timestamp, *reader.Frame(f.index).world_from_cam_gt, true});
@@ -42,7 +44,20 @@ double AteRmse(const SequenceReader& reader, const BundlingResult& result) {
   }
   StatusOr<AteResult> ate = ComputeAte(gt, est);
   EXPECT_TRUE(ate.ok()) << ate.status().message();
-  return ate.ok() ? ate->translation.rmse : 1e9;
+  if (ate.ok()) return ate->translation;
+  ErrorStats failed;
+  failed.rmse = failed.max = 1e9;
+  return failed;
+}
+
+double AteRmse(const SequenceReader& reader, const BundlingResult& result) {
+  return AteErrors(reader, result).rmse;
+}
+
+// Largest position error of the valid frames after the ATE alignment.
+double MaxPositionError(const SequenceReader& reader,
+                        const BundlingResult& result) {
+  return AteErrors(reader, result).max;
 }
 
 // Wraps a reader and blanks the depth of one frame.
@@ -117,20 +132,6 @@ class SwapFrameReader : public SequenceReader {
   const SequenceReader* other_;
   int from_;
 };
-
-// Largest position error of the valid frames after the ATE alignment of
-// frames 0..n-1, metres.
-double MaxPositionError(const SequenceReader& reader,
-                        const BundlingResult& result) {
-  Trajectory gt, est;
-  for (const FrameResult& f : result.frames) {
-    gt.push_back({f.timestamp, *reader.Frame(f.index).world_from_cam_gt, true});
-    est.push_back({f.timestamp, f.world_from_cam, f.valid});
-  }
-  StatusOr<AteResult> ate = ComputeAte(gt, est);
-  EXPECT_TRUE(ate.ok()) << ate.status().message();
-  return ate.ok() ? ate->translation.max : 1e9;
-}
 
 TEST(Bundler, RecoversSyntheticTrajectoryAcrossChunks) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
