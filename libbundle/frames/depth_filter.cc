@@ -121,13 +121,14 @@ cv::Mat BilateralFilterDepth(const cv::Mat& depth, double sigma_space,
       const int u_hi = std::min(width - 1, u + radius);
       for (int y = v_lo; y <= v_hi; ++y) {
         const float* row = padded.ptr<float>(y);
-        const float* w_row = &spatial[(y - v + radius) * size + radius - u];
+        // Spatial weights of row y, indexed by x - u (in [-radius, radius]).
+        const float* w_row = spatial.data() + (y - v + radius) * size + radius;
         for (int x = u_lo; x <= u_hi; ++x) {
           const float d = row[x];
           const float diff = std::abs(d - d0);
           if (!(diff < max_diff)) continue;
-          const float w =
-              w_row[x] * range_weight[static_cast<int>(diff * to_bin + 0.5f)];
+          const float w = w_row[x - u] *
+                          range_weight[static_cast<int>(diff * to_bin + 0.5f)];
           sum += w * d;
           weight_sum += w;
         }
