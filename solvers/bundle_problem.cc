@@ -44,6 +44,53 @@ std::unique_ptr<ResidualTerm> MakeTerm(Analytic analytic,
       std::move(analytic), std::move(make_ceres));
 }
 
+// The dense residuals of one family (Analytic: PointToPlaneResidualAnalytic
+// or PhotometricResidualAnalytic; Functor: its autodiff sibling) of frame j's
+// selected pixels against frame i: one residual row per pixel, evaluated in a
+// loop by the same per-pixel maths, no heap object per pixel. The problem
+// applies the robust loss per row (LossScope::kPerResidual), so costs and
+// derivatives equal those of one block per pixel.
+template <typename Analytic, typename Functor>
+class DensePairTerm final : public ResidualTerm {
+ public:
+  DensePairTerm(const DenseFrame* frame_i, const DenseFrame* frame_j,
+                std::vector<int> pixels, const DenseResidualOptions& options)
+      : frame_i_(frame_i),
+        frame_j_(frame_j),
+        pixels_(std::move(pixels)),
+        options_(options) {}
+  int NumResiduals() const override { return static_cast<int>(pixels_.size()); }
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double* const* jacobians) const override {
+    double* jacobian_i = jacobians != nullptr ? jacobians[0] : nullptr;
+    double* jacobian_j = jacobians != nullptr ? jacobians[1] : nullptr;
+    for (size_t row = 0; row < pixels_.size(); ++row) {
+      const Analytic analytic(frame_i_, frame_j_, pixels_[row], options_);
+      if (!analytic.Evaluate(
+              parameters[0], parameters[1], residuals + row,
+              jacobian_i != nullptr ? jacobian_i + 6 * row : nullptr,
+              jacobian_j != nullptr ? jacobian_j + 6 * row : nullptr)) {
+        return false;
+      }
+    }
+    return true;
+  }
+  ceres::CostFunction* CreateCeresRowCostFunction(int row) const override {
+    return Functor::Create(frame_i_, frame_j_, pixels_[row], options_);
+  }
+
+ private:
+  const DenseFrame* const frame_i_;
+  const DenseFrame* const frame_j_;
+  const std::vector<int> pixels_;  // pixel indices of frame j
+  const DenseResidualOptions options_;
+};
+
+using DepthPairTerm =
+    DensePairTerm<PointToPlaneResidualAnalytic, PointToPlaneResidual>;
+using ColorPairTerm =
+    DensePairTerm<PhotometricResidualAnalytic, PhotometricResidual>;
+
 bool Fail(std::string* error, const std::string& message) {
   if (error != nullptr) *error = message;
   return false;
@@ -265,40 +312,41 @@ NllsProblem BundleProblem::BuildNllsProblem() const {
     }
   }
   const int stride = terms_.dense_pixel_stride;
+  const DenseResidualOptions& dense = terms_.dense;
+  std::vector<int> depth_pixels;
+  std::vector<int> color_pixels;
   for (const DensePair& pair : dense_pairs_) {
     const DenseFrame* frame_i = &dense_frames_[pair.frame_i];
     const DenseFrame* frame_j = &dense_frames_[pair.frame_j];
-    const DenseResidualOptions& dense = terms_.dense;
+    const bool depth = terms_.depth_weight > 0.0 && !frame_j->normals.empty() &&
+                       !frame_i->normals.empty();
+    const bool color = terms_.color_weight > 0.0 &&
+                       !frame_j->gradient_u.empty() &&
+                       !frame_i->gradient_u.empty();
+    depth_pixels.clear();
+    color_pixels.clear();
     for (int pixel = 0; pixel < frame_j->NumPixels(); pixel += stride) {
       if (!frame_j->HasValidDepth(pixel)) continue;
-      if (terms_.depth_weight > 0.0 && !frame_j->normals.empty() &&
-          !frame_i->normals.empty() && frame_j->HasValidNormal(pixel)) {
-        problem.AddResidualBlock(
-            MakeTerm(
-                PointToPlaneResidualAnalytic(frame_i, frame_j, pixel, dense),
-                [](const PointToPlaneResidualAnalytic& a) {
-                  return PointToPlaneResidual::Create(
-                      a.functor.frame_i, a.functor.frame_j, a.functor.pixel_j,
-                      a.functor.options);
-                }),
-            {pair.frame_i, pair.frame_j}, terms_.depth_weight,
-            terms_.depth_loss);
-      }
-      if (terms_.color_weight > 0.0 && !frame_j->gradient_u.empty() &&
-          !frame_i->gradient_u.empty() &&
-          std::isfinite(frame_j->gradient_u[pixel]) &&
+      if (depth && frame_j->HasValidNormal(pixel))
+        depth_pixels.push_back(pixel);
+      if (color && std::isfinite(frame_j->gradient_u[pixel]) &&
           std::isfinite(frame_j->gradient_v[pixel])) {
-        problem.AddResidualBlock(
-            MakeTerm(
-                PhotometricResidualAnalytic(frame_i, frame_j, pixel, dense),
-                [](const PhotometricResidualAnalytic& a) {
-                  return PhotometricResidual::Create(
-                      a.functor.frame_i, a.functor.frame_j, a.functor.pixel_j,
-                      a.functor.options);
-                }),
-            {pair.frame_i, pair.frame_j}, terms_.color_weight,
-            terms_.color_loss);
+        color_pixels.push_back(pixel);
       }
+    }
+    if (!depth_pixels.empty()) {
+      problem.AddResidualBlock(std::make_unique<DepthPairTerm>(
+                                   frame_i, frame_j, depth_pixels, dense),
+                               {pair.frame_i, pair.frame_j},
+                               terms_.depth_weight, terms_.depth_loss,
+                               LossScope::kPerResidual);
+    }
+    if (!color_pixels.empty()) {
+      problem.AddResidualBlock(std::make_unique<ColorPairTerm>(
+                                   frame_i, frame_j, color_pixels, dense),
+                               {pair.frame_i, pair.frame_j},
+                               terms_.color_weight, terms_.color_loss,
+                               LossScope::kPerResidual);
     }
   }
   return problem;
@@ -311,7 +359,7 @@ bool BundleProblem::Linearize(int num_threads, Linearization* out) const {
   if (!evaluator.Linearize(&out->cost, &out->gradient, &H, false, nullptr)) {
     return false;
   }
-  out->normal_equations = H.ToDense();
+  out->normal_equations = std::move(H);
   return true;
 }
 

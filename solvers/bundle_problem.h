@@ -47,6 +47,7 @@
 #include "libbundle/geometry/pose.h"
 #include "libbundle/util/status.h"
 #include "residuals/dense_residual_options.h"
+#include "solvers/block_sparse_matrix.h"
 #include "solvers/nlls_problem.h"
 #include "solvers/robust_loss.h"
 
@@ -118,17 +119,22 @@ class BundleProblem {
   Status Validate() const;
 
   // The generic problem over this problem's pose parameters (which it points
-  // into: keep this object alive and unmoved while solving). Dense residual
-  // blocks are made for pixels of j with valid depth (and normal for depth,
-  // gradient for colour).
+  // into: keep this object alive and unmoved while solving). One residual
+  // block per sparse correspondence; per dense pair at most one depth and one
+  // colour block, with one residual row per (strided) pixel of j with valid
+  // depth (and normal for depth, gradient for colour) and the term's loss
+  // applied per row (LossScope::kPerResidual), so the cost is the same as
+  // with one block per pixel. Memory: the blocks hold pixel indices (4 bytes
+  // per dense residual) and point into dense_frames().
   NllsProblem BuildNllsProblem() const;
 
   // Cost, gradient and 6x6-block normal equations at the current poses
   // (NllsEvaluator: parallel, deterministic).
   struct Linearization {
     double cost = 0.0;
-    Eigen::VectorXd gradient;          // 6 per non-constant pose, in pose order
-    Eigen::MatrixXd normal_equations;  // dense copy of J^T W J
+    Eigen::VectorXd gradient;  // 6 per non-constant pose, in pose order
+    // J^T W J over the non-constant poses (ToDense() for a dense copy).
+    BlockSparseSymmetricMatrix normal_equations;
   };
   bool Linearize(int num_threads, Linearization* out) const;
 

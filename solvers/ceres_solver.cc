@@ -1,5 +1,7 @@
 // The Ceres backend: the same terms (their autodiff cost functions), the
 // blocks' Ceres manifolds, ceres::LossFunction scaled by the term weight.
+// Blocks with a per-residual loss (the dense pairs) become one Ceres block
+// per residual row.
 #include <ceres/loss_function.h>
 #include <ceres/problem.h>
 #include <ceres/solver.h>
@@ -53,8 +55,38 @@ SolverSummary CeresSolver::Solve(NllsProblem* problem) {
     if (block.constant) ceres_problem.SetParameterBlockConstant(block.values);
   }
   std::vector<double*> parameters;
+  // A per-residual loss becomes one Ceres residual block per row, each with
+  // its own loss (a ceres::LossFunction acts on a whole block).
+  auto add_block = [&](int k, ceres::CostFunction* cost, const RobustLoss& loss,
+                       double weight) {
+    ceres::LossFunction* ceres_loss = loss.CreateCeresLoss();
+    if (weight != 1.0) {
+      ceres_loss =
+          new ceres::ScaledLoss(ceres_loss, weight, ceres::TAKE_OWNERSHIP);
+    }
+    parameters.clear();
+    for (int b : problem->residual_block(k).blocks) {
+      parameters.push_back(problem->parameter_block(b).values);
+    }
+    ceres_problem.AddResidualBlock(cost, ceres_loss, parameters);
+  };
   for (int k = 0; k < problem->NumResidualBlocks(); ++k) {
     const auto& term = problem->residual_block(k);
+    const RobustLoss& loss = options_.override_loss ? options_.loss : term.loss;
+    if (term.loss_scope == LossScope::kPerResidual) {
+      const int rows = term.term->NumResiduals();
+      for (int row = 0; row < rows; ++row) {
+        ceres::CostFunction* cost = term.term->CreateCeresRowCostFunction(row);
+        if (cost == nullptr) {
+          summary.termination = TerminationType::kFailure;
+          summary.message = "residual block " + std::to_string(k) + " row " +
+                            std::to_string(row) + " has no Ceres cost function";
+          return summary;
+        }
+        add_block(k, cost, loss, term.weight);
+      }
+      continue;
+    }
     ceres::CostFunction* cost = term.term->CreateCeresCostFunction();
     if (cost == nullptr) {
       summary.termination = TerminationType::kFailure;
@@ -62,17 +94,7 @@ SolverSummary CeresSolver::Solve(NllsProblem* problem) {
           "residual block " + std::to_string(k) + " has no Ceres cost function";
       return summary;
     }
-    const RobustLoss& loss = options_.override_loss ? options_.loss : term.loss;
-    ceres::LossFunction* ceres_loss = loss.CreateCeresLoss();
-    if (term.weight != 1.0) {
-      ceres_loss =
-          new ceres::ScaledLoss(ceres_loss, term.weight, ceres::TAKE_OWNERSHIP);
-    }
-    parameters.clear();
-    for (int b : term.blocks) {
-      parameters.push_back(problem->parameter_block(b).values);
-    }
-    ceres_problem.AddResidualBlock(cost, ceres_loss, parameters);
+    add_block(k, cost, loss, term.weight);
   }
   ceres::Solver::Options options;
   options.max_num_iterations = options_.max_iterations;

@@ -14,10 +14,13 @@ namespace {
 using MatrixRM =
     Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
 
-// Chunks of residual blocks: at most this many, of at least kMinChunk blocks.
+// Chunks of residual blocks: at most about this many, each of at least
+// kMinChunkResiduals residual rows (a residual block is never split).
 constexpr int64_t kMaxChunks = 32;
-constexpr int64_t kMinChunk = 256;
-// Entries per block when summing chunk buffers.
+constexpr int64_t kMinChunkResiduals = 512;
+// H blocks below which the chunk sum runs on the calling thread.
+constexpr int64_t kMinParallelHessianBlocks = 256;
+// Entries per block when summing chunk gradients.
 constexpr int64_t kSumBlock = 4096;
 
 }  // namespace
@@ -51,14 +54,14 @@ NllsEvaluator::NllsEvaluator(const NllsProblem* problem, int num_threads,
     const int m = term.term->NumResiduals();
     layout_[k].jacobian_offset = jacobian_size_;
     layout_[k].residual_offset = num_residuals_;
-    int jacobian = 0;
+    int64_t jacobian = 0;
     std::vector<int> vars;
     for (int b : term.blocks) {
       const int tangent = problem->parameter_block(b).tangent_size;
       if (variable_[b] >= 0) {
         vars.push_back(variable_[b]);
         block_terms_[variable_[b]].push_back({k, jacobian_size_ + jacobian});
-        jacobian += m * tangent;
+        jacobian += static_cast<int64_t>(m) * tangent;
       }
     }
     std::vector<int> sorted = vars;
@@ -69,9 +72,10 @@ NllsEvaluator::NllsEvaluator(const NllsProblem* problem, int num_threads,
       for (size_t b = a; b < vars.size(); ++b)
         pairs.emplace_back(vars[a], vars[b]);
     }
-    int all_jacobian = 0;
+    int64_t all_jacobian = 0;
     for (int b : term.blocks) {
-      all_jacobian += m * problem->parameter_block(b).tangent_size;
+      all_jacobian +=
+          static_cast<int64_t>(m) * problem->parameter_block(b).tangent_size;
     }
     max_jacobian_per_term_ = std::max(max_jacobian_per_term_, all_jacobian);
     max_residuals_per_term_ = std::max(max_residuals_per_term_, m);
@@ -83,27 +87,79 @@ NllsEvaluator::NllsEvaluator(const NllsProblem* problem, int num_threads,
         pair_offset_[k] + static_cast<int64_t>(vars.size() * vars.size());
   }
   structure_ = BlockSparseSymmetricMatrix(sizes, pairs);
-  pair_block_.resize(pair_offset_[num_terms]);
+  pairs = {};
+
+  // Chunks of consecutive terms with about equal residual counts.
+  const int64_t target = std::max<int64_t>(
+      kMinChunkResiduals, (num_residuals_ + kMaxChunks - 1) / kMaxChunks);
+  chunk_begin_.push_back(0);
+  int64_t in_chunk = 0;
   for (int k = 0; k < num_terms; ++k) {
-    std::vector<int> vars;
-    for (int b : problem->residual_block(k).blocks) {
-      if (variable_[b] >= 0) vars.push_back(variable_[b]);
-    }
-    const int n = static_cast<int>(vars.size());
-    for (int a = 0; a < n; ++a) {
-      for (int b = 0; b < n; ++b) {
-        pair_block_[pair_offset_[k] + a * n + b] =
-            structure_.BlockIndex(vars[a], vars[b]);
-      }
+    in_chunk += std::max(1, problem->residual_block(k).term->NumResiduals());
+    if (in_chunk >= target || k + 1 == num_terms) {
+      chunk_begin_.push_back(k + 1);
+      in_chunk = 0;
     }
   }
-  chunk_size_ =
-      std::max<int64_t>(kMinChunk, (num_terms + kMaxChunks - 1) / kMaxChunks);
+
+  // Each chunk's H buffer holds the blocks its terms touch, in first-touch
+  // order; sources_ lists, per H block, the chunks holding it in chunk order.
+  const int64_t num_chunks = NumChunks();
+  const int num_h_blocks = structure_.num_blocks();
+  auto block_values = [&](int index) {
+    const auto& block = structure_.block(index);
+    return static_cast<int64_t>(structure_.block_size(block.row)) *
+           structure_.block_size(block.col);
+  };
+  pair_hessian_offset_.resize(pair_offset_[num_terms]);
+  chunk_hessian_size_.assign(num_chunks, 0);
+  std::vector<int64_t> local(num_h_blocks, -1);
+  std::vector<int> touched;
+  std::vector<std::vector<std::pair<int, int64_t>>> per_chunk(num_chunks);
+  std::vector<int64_t> count(num_h_blocks + 1, 0);
+  for (int64_t c = 0; c < num_chunks; ++c) {
+    int64_t size = 0;
+    for (int64_t k = chunk_begin_[c]; k < chunk_begin_[c + 1]; ++k) {
+      std::vector<int> vars;
+      for (int b : problem->residual_block(static_cast<int>(k)).blocks) {
+        if (variable_[b] >= 0) vars.push_back(variable_[b]);
+      }
+      const int n = static_cast<int>(vars.size());
+      for (int a = 0; a < n; ++a) {
+        for (int b = 0; b < n; ++b) {
+          const int index = structure_.BlockIndex(vars[a], vars[b]);
+          if (local[index] < 0) {
+            local[index] = size;
+            size += block_values(index);
+            touched.push_back(index);
+          }
+          pair_hessian_offset_[pair_offset_[k] + a * n + b] = local[index];
+        }
+      }
+    }
+    chunk_hessian_size_[c] = size;
+    for (int index : touched) {
+      per_chunk[c].emplace_back(index, local[index]);
+      ++count[index + 1];
+      local[index] = -1;
+    }
+    touched.clear();
+  }
+  source_begin_.assign(num_h_blocks + 1, 0);
+  for (int b = 0; b < num_h_blocks; ++b) {
+    source_begin_[b + 1] = source_begin_[b] + count[b + 1];
+  }
+  sources_.resize(source_begin_[num_h_blocks]);
+  std::vector<int64_t> fill(source_begin_.begin(), source_begin_.end() - 1);
+  for (int64_t c = 0; c < num_chunks; ++c) {
+    for (const auto& [index, offset] : per_chunk[c]) {
+      sources_[fill[index]++] = {static_cast<int>(c), offset};
+    }
+  }
 }
 
-int NllsEvaluator::ChunkThreads(int64_t num_terms) const {
-  return internal::ThreadsFor(NumBlocks(0, num_terms, chunk_size_), 2,
-                              num_threads_);
+int NllsEvaluator::ChunkThreads() const {
+  return internal::ThreadsFor(NumChunks(), 2, num_threads_);
 }
 
 int NllsEvaluator::BlockThreads() const {
@@ -142,31 +198,72 @@ bool NllsEvaluator::AccumulateFixed(int64_t k, int num_vars, const int* vars,
       const int vb = vars[b];
       if (va > vb) continue;
       const Eigen::Map<const Jacobian> J_b(var_jacobians[b]);
-      const int index = pair_block_[pair_offset_[k] + a * num_vars + b];
-      Eigen::Map<Block>(hessian + structure_.block(index).offset).noalias() +=
+      const int64_t offset =
+          pair_hessian_offset_[pair_offset_[k] + a * num_vars + b];
+      Eigen::Map<Block>(hessian + offset).noalias() +=
           w * (J_a.transpose() * J_b);
     }
   }
   return true;
 }
 
-bool NllsEvaluator::EvaluateChunk(int64_t begin, int64_t end, double* cost,
-                                  double* gradient, double* hessian,
-                                  bool diagonal_only,
+void NllsEvaluator::AccumulatePerRow(
+    int64_t k, int num_vars, const int* vars, double* const* var_jacobians,
+    const double* residuals, const double* row_weights, int m, double* gradient,
+    double* hessian, bool diagonal_only, double* scratch) const {
+  const Eigen::Map<const Eigen::VectorXd> r(residuals, m);
+  const Eigen::Map<const Eigen::VectorXd> w(row_weights, m);
+  // W J_b for every variable block b, then J_a^T (W r) and J_a^T (W J_b).
+  std::vector<double*> weighted(num_vars);
+  double* next = scratch;
+  for (int b = 0; b < num_vars; ++b) {
+    const int tb = structure_.block_size(vars[b]);
+    weighted[b] = next;
+    Eigen::Map<MatrixRM>(next, m, tb).noalias() =
+        w.asDiagonal() * Eigen::Map<const MatrixRM>(var_jacobians[b], m, tb);
+    next += static_cast<int64_t>(m) * tb;
+  }
+  for (int a = 0; a < num_vars; ++a) {
+    const int va = vars[a];
+    const int ta = structure_.block_size(va);
+    const Eigen::Map<const MatrixRM> J_a(var_jacobians[a], m, ta);
+    const Eigen::Map<const MatrixRM> WJ_a(weighted[a], m, ta);
+    Eigen::Map<Eigen::VectorXd>(gradient + tangent_offset_[va], ta).noalias() +=
+        WJ_a.transpose() * r;
+    if (hessian == nullptr) continue;
+    for (int b = diagonal_only ? a : 0; b < (diagonal_only ? a + 1 : num_vars);
+         ++b) {
+      const int vb = vars[b];
+      if (va > vb) continue;  // stored once, as (min, max)
+      const int tb = structure_.block_size(vb);
+      const Eigen::Map<const MatrixRM> WJ_b(weighted[b], m, tb);
+      const int64_t offset =
+          pair_hessian_offset_[pair_offset_[k] + a * num_vars + b];
+      Eigen::Map<MatrixRM>(hessian + offset, ta, tb).noalias() +=
+          J_a.transpose() * WJ_b;
+    }
+  }
+}
+
+bool NllsEvaluator::EvaluateChunk(int64_t chunk, double* cost, double* gradient,
+                                  double* hessian, bool diagonal_only,
                                   WeightedJacobian* jacobian) const {
   std::vector<const double*> parameters(max_blocks_per_term_);
   std::vector<double*> jacobians(max_blocks_per_term_);
-  std::vector<double> jacobian_scratch(max_jacobian_per_term_);
+  const bool need_jacobians = gradient != nullptr;
+  std::vector<double> jacobian_scratch(need_jacobians ? max_jacobian_per_term_
+                                                      : 0);
+  std::vector<double> weighted_scratch;
   std::vector<double> residuals(max_residuals_per_term_);
+  std::vector<double> row_weights;
   std::vector<int> vars(max_blocks_per_term_);
   std::vector<double*> var_jacobians(max_blocks_per_term_);
-  const bool need_jacobians = gradient != nullptr;
   double chunk_cost = 0.0;
-  for (int64_t k = begin; k < end; ++k) {
+  for (int64_t k = chunk_begin_[chunk]; k < chunk_begin_[chunk + 1]; ++k) {
     const auto& term = problem_->residual_block(static_cast<int>(k));
     const int m = term.term->NumResiduals();
     const int num_blocks = static_cast<int>(term.blocks.size());
-    int offset = 0;
+    int64_t offset = 0;
     int num_vars = 0;
     for (int b = 0; b < num_blocks; ++b) {
       const auto& block = problem_->parameter_block(term.blocks[b]);
@@ -174,7 +271,7 @@ bool NllsEvaluator::EvaluateChunk(int64_t begin, int64_t end, double* cost,
       const int var = variable_[term.blocks[b]];
       if (need_jacobians && var >= 0) {
         jacobians[b] = jacobian_scratch.data() + offset;
-        offset += m * block.tangent_size;
+        offset += static_cast<int64_t>(m) * block.tangent_size;
         vars[num_vars] = var;
         var_jacobians[num_vars] = jacobians[b];
         ++num_vars;
@@ -186,11 +283,43 @@ bool NllsEvaluator::EvaluateChunk(int64_t begin, int64_t end, double* cost,
                              need_jacobians ? jacobians.data() : nullptr)) {
       return false;
     }
+    const RobustLoss& loss = LossOf(static_cast<int>(k));
+    if (term.loss_scope == LossScope::kPerResidual) {
+      row_weights.resize(m);
+      for (int row = 0; row < m; ++row) {
+        const double s = residuals[row] * residuals[row];
+        if (!std::isfinite(s)) return false;
+        double rho[3];
+        loss.Evaluate(s, rho);
+        chunk_cost += 0.5 * term.weight * rho[0];
+        row_weights[row] = term.weight * rho[1];
+      }
+      if (!need_jacobians) continue;
+      weighted_scratch.resize(offset);
+      AccumulatePerRow(k, num_vars, vars.data(), var_jacobians.data(),
+                       residuals.data(), row_weights.data(), m, gradient,
+                       hessian, diagonal_only, weighted_scratch.data());
+      if (jacobian != nullptr && num_vars > 0) {
+        double* out = jacobian->values.data() + layout_[k].jacobian_offset;
+        for (int a = 0; a < num_vars; ++a) {
+          const int t = structure_.block_size(vars[a]);
+          const double* in = var_jacobians[a];
+          for (int row = 0; row < m; ++row) {
+            const double sqrt_w = std::sqrt(std::max(row_weights[row], 0.0));
+            for (int e = 0; e < t; ++e) {
+              out[row * t + e] = sqrt_w * in[row * t + e];
+            }
+          }
+          out += static_cast<int64_t>(m) * t;
+        }
+      }
+      continue;
+    }
     const Eigen::Map<const Eigen::VectorXd> r(residuals.data(), m);
     const double s = r.squaredNorm();
     if (!std::isfinite(s)) return false;
     double rho[3];
-    LossOf(static_cast<int>(k)).Evaluate(s, rho);
+    loss.Evaluate(s, rho);
     chunk_cost += 0.5 * term.weight * rho[0];
     if (!need_jacobians) continue;
     const double w = term.weight * rho[1];
@@ -218,16 +347,18 @@ bool NllsEvaluator::EvaluateChunk(int64_t begin, int64_t end, double* cost,
           if (va > vb) continue;  // stored once, as (min, max)
           const int tb = structure_.block_size(vb);
           const Eigen::Map<const MatrixRM> J_b(var_jacobians[b], m, tb);
-          const int index = pair_block_[pair_offset_[k] + a * num_vars + b];
-          Eigen::Map<MatrixRM>(hessian + structure_.block(index).offset, ta, tb)
-              .noalias() += w * (J_a.transpose() * J_b);
+          const int64_t h_offset =
+              pair_hessian_offset_[pair_offset_[k] + a * num_vars + b];
+          Eigen::Map<MatrixRM>(hessian + h_offset, ta, tb).noalias() +=
+              w * (J_a.transpose() * J_b);
         }
       }
     }
     if (jacobian != nullptr && num_vars > 0) {
       const double sqrt_w = std::sqrt(std::max(w, 0.0));
       double* out = jacobian->values.data() + layout_[k].jacobian_offset;
-      for (int e = 0; e < offset; ++e) out[e] = sqrt_w * jacobian_scratch[e];
+      for (int64_t e = 0; e < offset; ++e)
+        out[e] = sqrt_w * jacobian_scratch[e];
     }
   }
   *cost = chunk_cost;
@@ -235,15 +366,13 @@ bool NllsEvaluator::EvaluateChunk(int64_t begin, int64_t end, double* cost,
 }
 
 bool NllsEvaluator::Cost(double* cost) const {
-  const int64_t num_terms = problem_->NumResidualBlocks();
-  const int64_t num_chunks = NumBlocks(0, num_terms, chunk_size_);
+  const int64_t num_chunks = NumChunks();
   std::vector<double> costs(num_chunks, 0.0);
   std::vector<char> ok(num_chunks, 1);
-  ParallelForBlocks(0, num_terms, chunk_size_, ChunkThreads(num_terms),
-                    [&](int64_t b, int64_t e, int64_t chunk) {
-                      ok[chunk] = EvaluateChunk(b, e, &costs[chunk], nullptr,
-                                                nullptr, false, nullptr);
-                    });
+  ParallelFor(0, num_chunks, ChunkThreads(), [&](int64_t chunk) {
+    ok[chunk] =
+        EvaluateChunk(chunk, &costs[chunk], nullptr, nullptr, false, nullptr);
+  });
   double total = 0.0;
   for (int64_t c = 0; c < num_chunks; ++c) {
     if (!ok[c]) return false;
@@ -257,25 +386,23 @@ bool NllsEvaluator::Linearize(double* cost, Eigen::VectorXd* gradient,
                               BlockSparseSymmetricMatrix* H, bool diagonal_only,
                               WeightedJacobian* jacobian) const {
   CHECK(gradient != nullptr);
-  const int64_t num_terms = problem_->NumResidualBlocks();
-  const int64_t num_chunks = NumBlocks(0, num_terms, chunk_size_);
+  const int64_t num_chunks = NumChunks();
   const int64_t n = num_effective_parameters_;
-  const int64_t nnz =
-      H != nullptr ? static_cast<int64_t>(H->values().size()) : 0;
   chunk_gradient_.resize(num_chunks);
   chunk_hessian_.resize(num_chunks);
   if (jacobian != nullptr) jacobian->values.assign(jacobian_size_, 0.0);
   std::vector<double> costs(num_chunks, 0.0);
   std::vector<char> ok(num_chunks, 1);
-  ParallelForBlocks(0, num_terms, chunk_size_, ChunkThreads(num_terms),
-                    [&](int64_t b, int64_t e, int64_t chunk) {
-                      chunk_gradient_[chunk].assign(n, 0.0);
-                      chunk_hessian_[chunk].assign(nnz, 0.0);
-                      ok[chunk] = EvaluateChunk(
-                          b, e, &costs[chunk], chunk_gradient_[chunk].data(),
-                          H != nullptr ? chunk_hessian_[chunk].data() : nullptr,
-                          diagonal_only, jacobian);
-                    });
+  ParallelFor(0, num_chunks, ChunkThreads(), [&](int64_t chunk) {
+    chunk_gradient_[chunk].assign(n, 0.0);
+    if (H != nullptr) {
+      chunk_hessian_[chunk].assign(chunk_hessian_size_[chunk], 0.0);
+    }
+    ok[chunk] =
+        EvaluateChunk(chunk, &costs[chunk], chunk_gradient_[chunk].data(),
+                      H != nullptr ? chunk_hessian_[chunk].data() : nullptr,
+                      diagonal_only, jacobian);
+  });
   double total = 0.0;
   for (int64_t c = 0; c < num_chunks; ++c) {
     if (!ok[c]) return false;
@@ -295,47 +422,52 @@ bool NllsEvaluator::Linearize(double* cost, Eigen::VectorXd* gradient,
         }
       });
   if (H != nullptr) {
-    double* h = H->values().data();
-    ParallelForBlocks(
-        0, nnz, kSumBlock,
-        internal::ThreadsFor(nnz * num_chunks, internal::kMinParallelEntries,
-                             num_threads_),
-        [&](int64_t b, int64_t e, int64_t) {
-          for (int64_t i = b; i < e; ++i) h[i] = 0.0;
-          for (int64_t c = 0; c < num_chunks; ++c) {
-            const double* src = chunk_hessian_[c].data();
-            for (int64_t i = b; i < e; ++i) h[i] += src[i];
-          }
-        });
+    CHECK_EQ(H->num_blocks(), structure_.num_blocks());
+    const int num_h_blocks = structure_.num_blocks();
+    ParallelFor(0, num_h_blocks,
+                internal::ThreadsFor(num_h_blocks, kMinParallelHessianBlocks,
+                                     num_threads_),
+                [&](int64_t index) {
+                  const auto& block = structure_.block(static_cast<int>(index));
+                  const int64_t size =
+                      static_cast<int64_t>(structure_.block_size(block.row)) *
+                      structure_.block_size(block.col);
+                  double* h = H->BlockValues(static_cast<int>(index));
+                  for (int64_t i = 0; i < size; ++i) h[i] = 0.0;
+                  for (int64_t s = source_begin_[index];
+                       s < source_begin_[index + 1]; ++s) {
+                    const double* src =
+                        chunk_hessian_[sources_[s].first].data() +
+                        sources_[s].second;
+                    for (int64_t i = 0; i < size; ++i) h[i] += src[i];
+                  }
+                });
   }
   return std::isfinite(total) && gradient->allFinite();
 }
 
 void NllsEvaluator::MultiplyJtJ(const WeightedJacobian& jacobian,
                                 const double* x, double* y) const {
-  const int64_t num_terms = problem_->NumResidualBlocks();
   products_.assign(num_residuals_, 0.0);
   // v_k = J_k x, per residual block.
-  ParallelForBlocks(0, num_terms, chunk_size_, ChunkThreads(num_terms),
-                    [&](int64_t begin, int64_t end, int64_t) {
-                      for (int64_t k = begin; k < end; ++k) {
-                        const auto& term = problem_->residual_block(k);
-                        const int m = term.term->NumResiduals();
-                        Eigen::Map<Eigen::VectorXd> v(
-                            products_.data() + layout_[k].residual_offset, m);
-                        const double* J =
-                            jacobian.values.data() + layout_[k].jacobian_offset;
-                        for (int b : term.blocks) {
-                          const int var = variable_[b];
-                          if (var < 0) continue;
-                          const int t = structure_.block_size(var);
-                          v.noalias() += Eigen::Map<const MatrixRM>(J, m, t) *
-                                         Eigen::Map<const Eigen::VectorXd>(
-                                             x + tangent_offset_[var], t);
-                          J += m * t;
-                        }
-                      }
-                    });
+  ParallelFor(0, NumChunks(), ChunkThreads(), [&](int64_t chunk) {
+    for (int64_t k = chunk_begin_[chunk]; k < chunk_begin_[chunk + 1]; ++k) {
+      const auto& term = problem_->residual_block(static_cast<int>(k));
+      const int m = term.term->NumResiduals();
+      Eigen::Map<Eigen::VectorXd> v(
+          products_.data() + layout_[k].residual_offset, m);
+      const double* J = jacobian.values.data() + layout_[k].jacobian_offset;
+      for (int b : term.blocks) {
+        const int var = variable_[b];
+        if (var < 0) continue;
+        const int t = structure_.block_size(var);
+        v.noalias() +=
+            Eigen::Map<const MatrixRM>(J, m, t) *
+            Eigen::Map<const Eigen::VectorXd>(x + tangent_offset_[var], t);
+        J += static_cast<int64_t>(m) * t;
+      }
+    }
+  });
   // y_b = sum_k J_kb^T v_k, gathered per variable block in term order.
   ParallelFor(0, NumVariableBlocks(), BlockThreads(), [&](int64_t var) {
     const int t = structure_.block_size(var);

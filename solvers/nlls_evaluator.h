@@ -2,15 +2,23 @@
 // and the block-sparse normal equations in the tangent space of the
 // non-constant parameter blocks, in parallel and deterministic.
 //
-// Determinism: residual blocks are cut into chunks whose number depends only
-// on the number of residual blocks (never on the thread count); each chunk
-// accumulates into its own buffers in block order, and the chunk buffers are
+// Determinism: residual blocks are cut into consecutive chunks of about equal
+// residual counts; the cut depends only on the problem (never on the thread
+// count). Each chunk accumulates into its own buffers in block order (its
+// gradient, and only the H blocks its terms touch), and the chunk buffers are
 // summed in chunk order. 1 and N threads give identical bits.
 //
 // Robust losses by IRLS: a block with squared norm s contributes
 //   cost     0.5 w rho(s)
 //   gradient w rho'(s) J^T r          (the exact gradient)
 //   H        w rho'(s) J^T J          (the IRLS / Gauss-Newton model)
+// and a block with LossScope::kPerResidual the same per row m (s_m = r_m^2,
+// J_m its Jacobian row): the sums over m of 0.5 w rho(s_m),
+// w rho'(s_m) J_m^T r_m and w rho'(s_m) J_m^T J_m.
+//
+// Memory: besides the problem, O(parameter blocks + H blocks + residual
+// blocks) plus, for the matrix-free product only, the weighted Jacobian (one
+// value per residual row and tangent dimension).
 #ifndef SOLVERS_NLLS_EVALUATOR_H_
 #define SOLVERS_NLLS_EVALUATOR_H_
 
@@ -25,8 +33,8 @@
 
 namespace bundle {
 
-// The weighted Jacobian sqrt(w rho') J, stored per residual block, for the
-// matrix-free J^T (J x) product.
+// The weighted Jacobian sqrt(w rho') J (per row for per-residual losses),
+// stored per residual block, for the matrix-free J^T (J x) product.
 struct WeightedJacobian {
   std::vector<double> values;  // per block, per variable block, row-major
 };
@@ -74,19 +82,33 @@ class NllsEvaluator {
     int64_t jacobian_offset = 0;  // into WeightedJacobian::values
     int64_t residual_offset = 0;  // into the residual vector (x products)
   };
-  bool EvaluateChunk(int64_t begin, int64_t end, double* cost, double* gradient,
+  // Evaluates the terms of chunk `chunk` into its own cost, gradient (size
+  // NumEffectiveParameters; null: cost only) and H buffer (the chunk's
+  // touched blocks; null: no H).
+  bool EvaluateChunk(int64_t chunk, double* cost, double* gradient,
                      double* hessian, bool diagonal_only,
                      WeightedJacobian* jacobian) const;
   const RobustLoss& LossOf(int term) const;
-  // Gradient/H accumulation for M residuals on 6-dof blocks; false (and
-  // nothing done) when a block is not 6-dof.
+  // Gradient/H accumulation for M residuals on 6-dof blocks, one weight for
+  // the block; false (and nothing done) when a block is not 6-dof.
   template <int M>
   bool AccumulateFixed(int64_t k, int num_vars, const int* vars,
                        double* const* var_jacobians, const double* residuals,
                        double w, double* gradient, double* hessian,
                        bool diagonal_only) const;
+  // Gradient/H accumulation for m rows with one weight per row
+  // (LossScope::kPerResidual); `scratch` holds at least the term's Jacobian
+  // size.
+  void AccumulatePerRow(int64_t k, int num_vars, const int* vars,
+                        double* const* var_jacobians, const double* residuals,
+                        const double* row_weights, int m, double* gradient,
+                        double* hessian, bool diagonal_only,
+                        double* scratch) const;
+  int64_t NumChunks() const {
+    return static_cast<int64_t>(chunk_begin_.size()) - 1;
+  }
   // Threads for loops over chunks of terms / over variable blocks.
-  int ChunkThreads(int64_t num_terms) const;
+  int ChunkThreads() const;
   int BlockThreads() const;
 
   const NllsProblem* problem_;
@@ -99,20 +121,28 @@ class NllsEvaluator {
   int num_effective_parameters_ = 0;
   int64_t state_size_ = 0;
   BlockSparseSymmetricMatrix structure_;
-  // Per term: the H block index of every (a, b) pair of its variable blocks,
-  // flattened at pair_offset_[term], row-major over the term's blocks.
+  // Per term: for every (a, b) pair of its variable blocks, flattened at
+  // pair_offset_[term], row-major over the term's blocks: the offset of the
+  // H block (min, max) in the term's chunk buffer.
   std::vector<int64_t> pair_offset_;
-  std::vector<int> pair_block_;
+  std::vector<int64_t> pair_hessian_offset_;
   std::vector<TermLayout> layout_;
   int64_t jacobian_size_ = 0;
   int64_t num_residuals_ = 0;
-  int max_jacobian_per_term_ = 0;
+  int64_t max_jacobian_per_term_ = 0;
   int max_residuals_per_term_ = 0;
   int max_blocks_per_term_ = 0;
   // Variable index -> (term, offset of its Jacobian block in
   // WeightedJacobian::values), in term order.
   std::vector<std::vector<std::pair<int, int64_t>>> block_terms_;
-  int64_t chunk_size_ = 1;
+  // Chunk c holds terms [chunk_begin_[c], chunk_begin_[c + 1]).
+  std::vector<int64_t> chunk_begin_;
+  // Size of each chunk's H buffer (the blocks its terms touch).
+  std::vector<int64_t> chunk_hessian_size_;
+  // Per H block b, at [source_begin_[b], source_begin_[b + 1]): the chunks
+  // touching it, in chunk order, with the block's offset in their buffer.
+  std::vector<int64_t> source_begin_;
+  std::vector<std::pair<int, int64_t>> sources_;
   // Scratch reused between calls (an evaluator serves one solve at a time).
   mutable std::vector<std::vector<double>> chunk_gradient_;
   mutable std::vector<std::vector<double>> chunk_hessian_;

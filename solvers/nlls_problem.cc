@@ -40,7 +40,8 @@ void NllsProblem::SetParameterBlockConstant(int block, bool constant) {
 
 int NllsProblem::AddResidualBlock(std::unique_ptr<ResidualTerm> term,
                                   std::vector<int> blocks, double weight,
-                                  const RobustLoss& loss) {
+                                  const RobustLoss& loss,
+                                  LossScope loss_scope) {
   CHECK(term != nullptr);
   CHECK_GE(weight, 0.0);
   for (int b : blocks) {
@@ -53,6 +54,7 @@ int NllsProblem::AddResidualBlock(std::unique_ptr<ResidualTerm> term,
   residual.blocks = std::move(blocks);
   residual.weight = weight;
   residual.loss = loss;
+  residual.loss_scope = loss_scope;
   residual_blocks_.push_back(std::move(residual));
   return static_cast<int>(residual_blocks_.size()) - 1;
 }

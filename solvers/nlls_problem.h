@@ -2,14 +2,19 @@
 // (and the Ceres adapter) minimise:
 //   E(x) = sum_k 0.5 * weight_k * rho_k(|r_k(x_k1, x_k2, ...)|^2)
 // over parameter blocks of any size, each optionally on a manifold, some
-// held constant. The bundling problem (bundle_problem.h) and the NIST StRD
-// fits (nist.h) are two users.
+// held constant. A block whose loss scope is LossScope::kPerResidual applies
+// its loss to each residual row on its own instead:
+//   0.5 * weight_k * sum_m rho_k(r_km^2)
+// so one block can hold many independent scalar residuals (all dense pixels
+// of a frame pair) without a heap object per residual. The bundling problem
+// (bundle_problem.h) and the NIST StRD fits (nist.h) are two users.
 //
 // Ownership: the problem owns its terms and shares manifolds; it does NOT own
 // the parameter values (double* the caller keeps alive), as in ceres::Problem.
 #ifndef SOLVERS_NLLS_PROBLEM_H_
 #define SOLVERS_NLLS_PROBLEM_H_
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <utility>
@@ -62,6 +67,20 @@ class ResidualTerm {
   virtual ceres::CostFunction* CreateCeresCostFunction() const {
     return nullptr;
   }
+  // Residual `row` alone as a ceres::CostFunction (one residual, the same
+  // parameter blocks; caller owns), or nullptr when the term has none. The
+  // Ceres backend needs it for blocks with LossScope::kPerResidual, since a
+  // ceres::LossFunction acts on a whole residual block.
+  virtual ceres::CostFunction* CreateCeresRowCostFunction(int row) const {
+    (void)row;
+    return nullptr;
+  }
+};
+
+// What a residual block's robust loss acts on (see the top of this file).
+enum class LossScope {
+  kBlock,        // rho(|r|^2) of the whole block
+  kPerResidual,  // sum over rows of rho(r_m^2)
 };
 
 // Adapter: a ceres::CostFunction on blocks WITHOUT manifolds as a term
@@ -101,6 +120,7 @@ class NllsProblem {
     std::vector<int> blocks;  // parameter block ids
     double weight = 1.0;      // term weight, >= 0
     RobustLoss loss;
+    LossScope loss_scope = LossScope::kBlock;
   };
 
   NllsProblem() = default;
@@ -116,7 +136,8 @@ class NllsProblem {
   // CHECK-fails on unknown block ids or a negative weight.
   int AddResidualBlock(std::unique_ptr<ResidualTerm> term,
                        std::vector<int> blocks, double weight = 1.0,
-                       const RobustLoss& loss = {});
+                       const RobustLoss& loss = {},
+                       LossScope loss_scope = LossScope::kBlock);
 
   int NumParameterBlocks() const {
     return static_cast<int>(parameter_blocks_.size());
@@ -131,12 +152,12 @@ class NllsProblem {
     return residual_blocks_[i];
   }
   ResidualBlock& mutable_residual_block(int i) { return residual_blocks_[i]; }
-  int NumResiduals() const { return num_residuals_; }
+  int64_t NumResiduals() const { return num_residuals_; }
 
  private:
   std::vector<ParameterBlock> parameter_blocks_;
   std::vector<ResidualBlock> residual_blocks_;
-  int num_residuals_ = 0;
+  int64_t num_residuals_ = 0;
 };
 
 }  // namespace bundle

@@ -1,11 +1,19 @@
 #include "solvers/bundle_problem.h"
 
+#include <array>
+#include <cmath>
 #include <cstring>
+#include <memory>
+#include <random>
 
 #include <gtest/gtest.h>
 
 #include "libbundle/util/file_util.h"
+#include "residuals/photometric_residual.h"
+#include "residuals/point_to_plane_residual.h"
+#include "residuals/sparse_keypoint_residual.h"
 #include "solvers/nlls_evaluator.h"
+#include "solvers/solver.h"
 #include "tests/solvers/synthetic_scene.h"
 #include "tests/testing/testing.h"
 
@@ -135,6 +143,257 @@ TEST(BundleProblem, GradientMatchesNumericDifferencesAndIsDeterministic) {
   EXPECT_EQ(H.values(), H1.values());
   const Eigen::MatrixXd dense = H.ToDense();
   EXPECT_LT((dense - dense.transpose()).norm(), 1e-12);
+}
+
+// One residual block per dense pixel, as BuildNllsProblem made them before
+// the dense pairs became one block each: the reference the per-pair blocks
+// must reproduce.
+template <typename Analytic>
+class PerPixelTerm final : public ResidualTerm {
+ public:
+  explicit PerPixelTerm(Analytic analytic) : analytic_(std::move(analytic)) {}
+  int NumResiduals() const override { return Analytic::kNumResiduals; }
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double* const* jacobians) const override {
+    return analytic_.Evaluate(parameters[0], parameters[1], residuals,
+                              jacobians != nullptr ? jacobians[0] : nullptr,
+                              jacobians != nullptr ? jacobians[1] : nullptr);
+  }
+
+ private:
+  const Analytic analytic_;
+};
+
+NllsProblem BuildPerPixelProblem(const BundleProblem& bundle,
+                                 std::vector<std::array<double, 7>>* poses) {
+  NllsProblem problem;
+  auto manifold = std::make_shared<PoseManifold>();
+  poses->resize(bundle.NumPoses());
+  for (int i = 0; i < bundle.NumPoses(); ++i) {
+    bundle.pose(i).ToParameters((*poses)[i].data());
+    problem.AddParameterBlock((*poses)[i].data(), 7, manifold);
+    if (bundle.IsConstant(i)) problem.SetParameterBlockConstant(i);
+  }
+  const BundleTermOptions& terms = bundle.terms();
+  for (const SparseCorrespondence& c : bundle.sparse()) {
+    problem.AddResidualBlock(
+        std::make_unique<PerPixelTerm<SparseKeypointResidualAnalytic>>(
+            SparseKeypointResidualAnalytic(c.point_in_cam_i, c.point_in_cam_j)),
+        {c.frame_i, c.frame_j}, terms.sparse_weight, terms.sparse_loss);
+  }
+  for (const DensePair& pair : bundle.dense_pairs()) {
+    const DenseFrame* frame_i = &bundle.dense_frames()[pair.frame_i];
+    const DenseFrame* frame_j = &bundle.dense_frames()[pair.frame_j];
+    for (int pixel = 0; pixel < frame_j->NumPixels();
+         pixel += terms.dense_pixel_stride) {
+      if (!frame_j->HasValidDepth(pixel)) continue;
+      if (terms.depth_weight > 0.0 && frame_j->HasValidNormal(pixel)) {
+        problem.AddResidualBlock(
+            std::make_unique<PerPixelTerm<PointToPlaneResidualAnalytic>>(
+                PointToPlaneResidualAnalytic(frame_i, frame_j, pixel,
+                                             terms.dense)),
+            {pair.frame_i, pair.frame_j}, terms.depth_weight, terms.depth_loss);
+      }
+      if (terms.color_weight > 0.0 &&
+          std::isfinite(frame_j->gradient_u[pixel]) &&
+          std::isfinite(frame_j->gradient_v[pixel])) {
+        problem.AddResidualBlock(
+            std::make_unique<PerPixelTerm<PhotometricResidualAnalytic>>(
+                PhotometricResidualAnalytic(frame_i, frame_j, pixel,
+                                            terms.dense)),
+            {pair.frame_i, pair.frame_j}, terms.color_weight, terms.color_loss);
+      }
+    }
+  }
+  return problem;
+}
+
+struct Evaluated {
+  double cost = 0.0;
+  Eigen::VectorXd gradient;
+  Eigen::MatrixXd H;
+  Eigen::VectorXd H_diagonal_blocks_times_x;  // diagonal_only H times x
+  Eigen::VectorXd jtj_x;                      // matrix-free J^T J x
+};
+
+Evaluated EvaluateAll(const NllsProblem& problem, const Eigen::VectorXd& x) {
+  const NllsEvaluator evaluator(&problem, 2);
+  Evaluated out;
+  BlockSparseSymmetricMatrix H = evaluator.CreateHessian();
+  EXPECT_TRUE(
+      evaluator.Linearize(&out.cost, &out.gradient, &H, false, nullptr));
+  out.H = H.ToDense();
+  BlockSparseSymmetricMatrix D = evaluator.CreateHessian();
+  WeightedJacobian jacobian;
+  double cost = 0.0;
+  Eigen::VectorXd gradient;
+  EXPECT_TRUE(evaluator.Linearize(&cost, &gradient, &D, true, &jacobian));
+  EXPECT_EQ(cost, out.cost);
+  out.H_diagonal_blocks_times_x = D.ToDense() * x;
+  out.jtj_x.resize(x.size());
+  evaluator.MultiplyJtJ(jacobian, x.data(), out.jtj_x.data());
+  double cost_only = 0.0;
+  EXPECT_TRUE(evaluator.Cost(&cost_only));
+  EXPECT_NEAR(cost_only, out.cost, 1e-13 * out.cost);
+  return out;
+}
+
+double RelativeDifference(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b) {
+  return (a - b).norm() / std::max(1e-300, b.norm());
+}
+
+// The per-pair dense blocks (one block, loss per pixel row) give the cost,
+// gradient, normal equations, block diagonal and matrix-free product of one
+// block per pixel, to rounding, for every robust loss, both dense terms and
+// pixel strides 1 and 2; and they are the only dense blocks.
+TEST(BundleProblem, DensePairBlocksEqualOneBlockPerPixel) {
+  testing::SyntheticBundleOptions synth;
+  synth.num_poses = 5;
+  synth.points_per_pair = 6;
+  synth.dense = true;
+  synth.outlier_fraction = 0.2;
+  synth.init_rotation_noise = 0.01;
+  synth.init_translation_noise = 0.02;
+  synth.seed = 17;
+  const std::vector<RobustLoss> losses = {{LossType::kL2, 1.0},
+                                          {LossType::kHuber, 0.005},
+                                          {LossType::kCauchy, 0.005},
+                                          {LossType::kTukey, 0.02}};
+  std::mt19937 rng(5);
+  for (const RobustLoss& loss : losses) {
+    for (int stride : {1, 2}) {
+      SCOPED_TRACE(std::string(LossTypeName(loss.type)) + " stride " +
+                   std::to_string(stride));
+      testing::SyntheticBundle bundle = testing::MakeSyntheticBundle(synth);
+      BundleTermOptions& terms = bundle.problem.terms();
+      terms.depth_loss = loss;
+      terms.color_loss = {loss.type, loss.scale * 4.0};
+      terms.sparse_loss = loss;
+      terms.color_weight = 0.3;
+      terms.dense_pixel_stride = stride;
+      const NllsProblem pairs = bundle.problem.BuildNllsProblem();
+      std::vector<std::array<double, 7>> pixel_poses;
+      const NllsProblem pixels =
+          BuildPerPixelProblem(bundle.problem, &pixel_poses);
+      ASSERT_EQ(pairs.NumResiduals(), pixels.NumResiduals());
+      EXPECT_LE(pairs.NumResidualBlocks(),
+                static_cast<int>(bundle.problem.sparse().size() +
+                                 2 * bundle.problem.dense_pairs().size()));
+      EXPECT_GT(pixels.NumResidualBlocks(), 10 * pairs.NumResidualBlocks());
+      const Eigen::VectorXd x = Eigen::VectorXd::NullaryExpr(
+          6 * (bundle.problem.NumPoses() - 1),
+          [&]() { return std::uniform_real_distribution<>(-1, 1)(rng); });
+      const Evaluated a = EvaluateAll(pairs, x);
+      const Evaluated b = EvaluateAll(pixels, x);
+      // The robust branches are exercised: some residuals beyond the scale.
+      ASSERT_GT(b.cost, 0.0);
+      EXPECT_NEAR(a.cost, b.cost, 1e-12 * b.cost);
+      EXPECT_LT(RelativeDifference(a.gradient, b.gradient), 1e-12);
+      EXPECT_LT(RelativeDifference(a.H, b.H), 1e-12);
+      EXPECT_LT(RelativeDifference(a.H_diagonal_blocks_times_x,
+                                   b.H_diagonal_blocks_times_x),
+                1e-12);
+      EXPECT_LT(RelativeDifference(a.jtj_x, b.jtj_x), 1e-12);
+      // Matrix-free J^T J x is H x.
+      EXPECT_LT(RelativeDifference(a.jtj_x, a.H * x), 1e-12);
+    }
+  }
+}
+
+// The robust losses change the per-pair cost (the loss acts per pixel row,
+// not on the pair's summed squares): Huber's cost is below L2's where some
+// pixels are beyond the scale, and equals the per-pixel sum by hand.
+TEST(BundleProblem, DensePairLossActsPerPixel) {
+  testing::SyntheticBundle bundle = SmallDenseBundle();
+  bundle.problem.sparse().clear();
+  bundle.problem.terms().color_weight = 0.0;
+  BundleProblem::Linearization l2;
+  ASSERT_TRUE(bundle.problem.Linearize(1, &l2));
+  bundle.problem.terms().depth_loss = {LossType::kHuber, 0.002};
+  BundleProblem::Linearization huber;
+  ASSERT_TRUE(bundle.problem.Linearize(1, &huber));
+  EXPECT_LT(huber.cost, l2.cost);
+  // By hand: 0.5 sum_pixels rho(r^2) from the per-pixel residuals.
+  std::vector<std::array<double, 7>> poses;
+  const NllsProblem pixels = BuildPerPixelProblem(bundle.problem, &poses);
+  double expected = 0.0;
+  for (int k = 0; k < pixels.NumResidualBlocks(); ++k) {
+    const auto& block = pixels.residual_block(k);
+    const double* parameters[2] = {
+        pixels.parameter_block(block.blocks[0]).values,
+        pixels.parameter_block(block.blocks[1]).values};
+    double r = 0.0;
+    ASSERT_TRUE(block.term->Evaluate(parameters, &r, nullptr));
+    double rho[3];
+    block.loss.Evaluate(r * r, rho);
+    expected += 0.5 * block.weight * rho[0];
+  }
+  EXPECT_NEAR(huber.cost, expected, 1e-12 * expected);
+  EXPECT_EQ(huber.normal_equations.num_block_rows(),
+            bundle.problem.NumPoses() - 1);
+}
+
+// r = (x - 3, x + 1) as one block: the loss on the whole block vs per row.
+class TwoRows final : public ResidualTerm {
+ public:
+  int NumResiduals() const override { return 2; }
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double* const* jacobians) const override {
+    residuals[0] = parameters[0][0] - 3.0;
+    residuals[1] = parameters[0][0] + 1.0;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = 1.0;
+      jacobians[0][1] = 1.0;
+    }
+    return true;
+  }
+};
+
+TEST(NllsProblem, PerResidualLossAppliesToEachRow) {
+  const RobustLoss huber{LossType::kHuber, 1.0};
+  for (LossScope scope : {LossScope::kBlock, LossScope::kPerResidual}) {
+    double x = 0.0;
+    NllsProblem problem;
+    problem.AddParameterBlock(&x, 1);
+    problem.AddResidualBlock(std::make_unique<TwoRows>(), {0}, 2.0, huber,
+                             scope);
+    const NllsEvaluator evaluator(&problem, 1);
+    double cost = 0.0;
+    Eigen::VectorXd gradient;
+    BlockSparseSymmetricMatrix H = evaluator.CreateHessian();
+    ASSERT_TRUE(evaluator.Linearize(&cost, &gradient, &H, false, nullptr));
+    if (scope == LossScope::kBlock) {
+      // s = 9 + 1: rho = 2 sqrt(10) - 1, rho' = 1 / sqrt(10).
+      EXPECT_DOUBLE_EQ(cost, 2.0 * std::sqrt(10.0) - 1.0);
+      EXPECT_DOUBLE_EQ(gradient[0], 2.0 / std::sqrt(10.0) * (-3.0 + 1.0));
+      EXPECT_DOUBLE_EQ(H.ToDense()(0, 0), 2.0 / std::sqrt(10.0) * 2.0);
+    } else {
+      // rho(9) = 5, rho'(9) = 1/3; rho(1) = 1, rho'(1) = 1.
+      EXPECT_DOUBLE_EQ(cost, 5.0 + 1.0);
+      EXPECT_NEAR(gradient[0], 2.0 * (-3.0 / 3.0 + 1.0), 1e-15);
+      EXPECT_DOUBLE_EQ(H.ToDense()(0, 0), 2.0 * (1.0 / 3.0 + 1.0));
+    }
+  }
+}
+
+// The Ceres backend gives each dense pixel its own block and loss: its
+// initial cost is the evaluator's, with a robust loss and a weight.
+TEST(BundleProblem, CeresSeesTheSamePerPixelCost) {
+  testing::SyntheticBundle bundle = SmallDenseBundle();
+  bundle.problem.terms().depth_loss = {LossType::kCauchy, 0.003};
+  bundle.problem.terms().color_loss = {LossType::kHuber, 0.01};
+  bundle.problem.terms().depth_weight = 0.7;
+  BundleProblem::Linearization expected;
+  ASSERT_TRUE(bundle.problem.Linearize(1, &expected));
+  NllsProblem problem = bundle.problem.BuildNllsProblem();
+  SolverOptions options;
+  options.type = SolverType::kCeres;
+  options.max_iterations = 1;
+  options.num_threads = 1;
+  const SolverSummary summary = Solve(options, &problem);
+  ASSERT_NE(summary.termination, TerminationType::kFailure)
+      << summary.BriefReport();
+  EXPECT_NEAR(summary.initial_cost, expected.cost, 1e-10 * expected.cost);
 }
 
 }  // namespace
