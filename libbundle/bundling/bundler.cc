@@ -1116,8 +1116,10 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
                             a.Inverse() * b, options.front_end.filters);
             keep[c] = v.valid_fraction >= options.refine.min_valid_fraction;
           });
+      // The caches move into the problem (no second copy of every frame's);
+      // nothing reads `dense` after the refinement.
       for (const int f : from_problem)
-        problem.dense_frames().push_back(dense[f]);
+        problem.dense_frames().push_back(std::move(dense[f]));
       for (size_t c = 0; c < candidate_list.size(); ++c) {
         if (keep[c]) {
           problem.dense_pairs().push_back(
