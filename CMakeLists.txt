@@ -29,11 +29,12 @@ if(BUNDLE_BUILD_FUZZERS)
     message(FATAL_ERROR "BUNDLE_BUILD_FUZZERS needs clang's libFuzzer: "
                         "configure with -DCMAKE_CXX_COMPILER=clang++-14")
   endif()
-  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer
-  # (tests/fuzz).
-  add_compile_options(-fsanitize=fuzzer-no-link)
-  add_link_options(-fsanitize=fuzzer-no-link)
 endif()
+# The libraries the fuzz targets exercise (tests/fuzz links Bundle::io): only
+# these get libFuzzer's coverage instrumentation (-fsanitize=fuzzer-no-link) in
+# a fuzz build. On the rest it bought nothing and made the sanitized unit tests
+# about 2.5x slower (synthetic rendering: 16 s with it, 6.7 s without).
+set(BUNDLE_FUZZED_LIBRARIES util geometry io)
 
 # ---------------------------------------------------------------------------
 # Dependencies (Debian 12 packages; scripts/deps-debian.txt)
@@ -48,6 +49,7 @@ find_package(CLI11 REQUIRED)
 find_package(ZLIB REQUIRED)
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
 find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
+include(${PROJECT_SOURCE_DIR}/cmake/BundlePrecompiledHeaders.cmake)
 
 include(GNUInstallDirs)
 set(BUNDLE_EXPORT_SET bundlekitTargets)
@@ -65,6 +67,11 @@ function(bundle_add_library)
       $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/bundlekit>)
   target_compile_options(${target} PRIVATE -Wall -Wextra -Wno-unused-parameter)
   target_link_libraries(${target} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
+  if(BUNDLE_BUILD_FUZZERS AND ARG_NAME IN_LIST BUNDLE_FUZZED_LIBRARIES)
+    target_compile_options(${target} PRIVATE -fsanitize=fuzzer-no-link)
+  else()
+    bundle_use_precompiled_headers(${target} library)
+  endif()
   install(TARGETS ${target} EXPORT ${BUNDLE_EXPORT_SET}
           ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
           LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

@@ -11,6 +11,7 @@ function(bundle_add_test)
   set(target test_${folder}_${stem})
   add_executable(${target} ${ARG_SOURCE})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} bundle_testing GTest::gtest_main)
+  bundle_use_precompiled_headers(${target} executable)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${stem}
       RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests/${folder})
   add_test(NAME ${folder}/${stem} COMMAND ${target} ${ARG_ARGS})
