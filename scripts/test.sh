@@ -1,18 +1,28 @@
 #!/usr/bin/env bash
-# Sets everything up (scripts/setup.sh), checks formatting, then runs the unit
-# and regression tests with CTest. Extra arguments go to ctest (e.g. -L regression,
-# -R tsdf/). Exit code: non-zero if anything failed.
-# Optional second stage: scripts/sanitizers.sh, one clang build with
-# ASan + UBSan + libFuzzer that runs the unit tests and a short fuzz search.
-# It runs with BUNDLE_SANITIZERS=1 and no ctest arguments. It is not yet part
-# of CI: a second full build does not fit CI's time budget on 2 cores.
+# The README's test command and CI's (.ci/run). Two stages:
+#  1. scripts/setup.sh (installs what is missing, GCC Release build in build/),
+#     the format check, then every test with CTest: unit and regression.
+#  2. scripts/sanitizers.sh: one clang build (build-asan/) with ASan + UBSan
+#     (+ libFuzzer on the fuzzed libraries) that runs every unit test
+#     (ctest -LE regression) and a time-boxed search with each fuzzer.
+# Extra arguments go to the ctest of stage 1 (e.g. -L regression, -R tsdf/)
+# and skip stage 2. Prints each step's wall and CPU time at the end.
+#   BUNDLE_SKIP_SANITIZERS=1   skip stage 2 (developers; CI runs it)
+#   BUNDLE_BUILD_DIR           build folder of stage 1 (default <repo>/build)
+#   BUNDLE_TEST_JOBS           parallel tests (default 2)
+#   see scripts/sanitizers.sh for BUNDLE_ASAN_BUILD_DIR, BUNDLE_FUZZ_SECONDS
+# Exit code: non-zero if anything failed.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUNDLE_BUILD_DIR:-$repo/build}
-"$repo/scripts/setup.sh"
-"$repo/scripts/check_format.sh"
-cd "$build"
-ctest --output-on-failure -j "${BUNDLE_TEST_JOBS:-2}" "$@"
-if [ "${BUNDLE_SANITIZERS:-0}" = 1 ] && [ $# -eq 0 ]; then
+# shellcheck source=scripts/stage_times.sh
+source "$repo/scripts/stage_times.sh"
+trap stage_report EXIT
+
+stage "setup + GCC build (build/)" "$repo/scripts/setup.sh"
+stage "format check" "$repo/scripts/check_format.sh"
+run_tests() { (cd "$build" && ctest --output-on-failure -j "${BUNDLE_TEST_JOBS:-2}" "$@"); }
+stage "GCC tests (unit + regression)" run_tests "$@"
+if [ "${BUNDLE_SKIP_SANITIZERS:-0}" != 1 ] && [ $# -eq 0 ]; then
   "$repo/scripts/sanitizers.sh"
 fi
