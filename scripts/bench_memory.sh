@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Peak memory of `bundlekit reconstruct` on long synthetic sequences: one line
 # per length with frames, wall and CPU (user+sys) seconds, peak RSS (MB, from
-# /usr/bin/time -v), and from report.json the TSDF size (blocks, MB) and the
-# mesh size. Memory should grow with the observed surface and the number of
+# /usr/bin/time -v), and from report.json the refinement's wall seconds and
+# size (sparse correspondences, dense pairs), the TSDF size (blocks, MB) and
+# the mesh size. Memory should grow with the observed surface and the number of
 # keypoints, not with frames x image size.
 #
 #   scripts/bench_memory.sh [--bin build/bundlekit] [--threads N]
@@ -34,8 +35,8 @@ if [[ -z "${work}" ]]; then
   trap 'rm -rf "${work}"' EXIT
 fi
 
-printf '%-7s %9s %9s %10s %12s %10s %10s %s\n' frames wall_s cpu_s peak_rss_mb \
-  tsdf_blocks tsdf_mb mesh_faces invalid
+printf '%-7s %9s %9s %10s %9s %10s %7s %12s %10s %10s %s\n' frames wall_s cpu_s \
+  peak_rss_mb refine_s ref_sparse ref_dense tsdf_blocks tsdf_mb mesh_faces invalid
 for n in "${lengths[@]}"; do
   out="${work}/n${n}"
   log="${work}/n${n}.time"
@@ -59,14 +60,18 @@ cpu = float(num("User time (seconds)")) + float(num("System time (seconds)"))
 print(f"{secs:.1f} {cpu:.1f} {int(num('Maximum resident set size (kbytes)')) / 1024:.0f}")
 PY
 )
-  read -r blocks tsdf_mb faces invalid < <(python3 - "${out}/report.json" <<'PY'
+  read -r refine_s ref_sparse ref_dense blocks tsdf_mb faces invalid < <(python3 - "${out}/report.json" <<'PY'
 import json, sys
 r = json.load(open(sys.argv[1]))
 f = r.get("fusion", {})
-print(f.get("blocks", 0), f"{f.get('bytes', 0) / 2**20:.0f}", f.get("faces", 0),
+ref = r.get("refine", {})
+print(f"{r.get('times', {}).get('refine_s', 0):.1f}",
+      ref.get("sparse_correspondences", 0), ref.get("dense_pairs", 0),
+      f.get("blocks", 0), f"{f.get('bytes', 0) / 2**20:.0f}", f.get("faces", 0),
       r.get("invalid_frames", 0))
 PY
 )
-  printf '%-7s %9s %9s %10s %12s %10s %10s %s\n' "${n}" "${wall}" "${cpu}" "${rss}" \
-    "${blocks}" "${tsdf_mb}" "${faces}" "${invalid}"
+  printf '%-7s %9s %9s %10s %9s %10s %7s %12s %10s %10s %s\n' "${n}" "${wall}" "${cpu}" \
+    "${rss}" "${refine_s}" "${ref_sparse}" "${ref_dense}" "${blocks}" "${tsdf_mb}" \
+    "${faces}" "${invalid}"
 done
