@@ -3,9 +3,11 @@
 # stage). ONE clang build (build-asan/): -fsanitize=address,undefined on
 # everything, libFuzzer coverage only on the libraries the fuzz targets
 # exercise (BUNDLE_FUZZED_LIBRARIES in CMakeLists.txt) and the fuzz targets of
-# tests/fuzz; -O1, no debug info, no benchmarks, precompiled headers. Then
-# every unit test (ctest -LE regression, which includes each fuzzer over its
-# seed corpus) and a short time-boxed search with every fuzzer (scripts/fuzz.sh).
+# tests/fuzz; no UBSan checks inside Eigen/Ceres/OpenCV headers
+# (cmake/ubsan_ignorelist.txt says why); -O1, no debug info, no benchmarks,
+# precompiled headers. Then every unit test (ctest -LE regression, which
+# includes each fuzzer over its seed corpus) and a short time-boxed search with
+# every fuzzer (scripts/fuzz.sh).
 # No test is excluded; regression tests (label regression) are the GCC
 # stage's: they measure accuracy of the optimised build, not memory safety.
 #   BUNDLE_ASAN_BUILD_DIR  build folder (default: <repo>/build-asan)
