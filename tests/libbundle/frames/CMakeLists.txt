@@ -1,1 +1,2 @@
 bundle_add_test(SOURCE frame_test.cc DEPS Bundle::frames opencv_imgproc)
+bundle_add_benchmark(SOURCE frame_benchmark.cc DEPS Bundle::frames Bundle::io opencv_imgproc)

@@ -72,6 +72,141 @@ TEST(DepthFilter, ErosionRemovesPixelsAtDiscontinuities) {
   EXPECT_EQ(eroded.at<float>(15, 25), 2.0f);
 }
 
+// The erosion rule written out tap by tap (DepthFilterOptions), for
+// comparison with the vectorised ErodeDepthDiscontinuities.
+cv::Mat ReferenceErosion(const cv::Mat& depth, int radius, float threshold,
+                         double max_fraction) {
+  cv::Mat out = depth.clone();
+  for (int v = 0; v < depth.rows; ++v) {
+    for (int u = 0; u < depth.cols; ++u) {
+      const float d0 = depth.at<float>(v, u);
+      if (!IsValidDepth(d0)) {
+        out.at<float>(v, u) = 0.0f;
+        continue;
+      }
+      int bad = 0;
+      int total = 0;
+      for (int y = v - radius; y <= v + radius; ++y) {
+        for (int x = u - radius; x <= u + radius; ++x) {
+          if (y < 0 || x < 0 || y >= depth.rows || x >= depth.cols) continue;
+          ++total;
+          const float d = depth.at<float>(y, x);
+          if (!IsValidDepth(d) || std::abs(d - d0) > threshold) ++bad;
+        }
+      }
+      if (bad > max_fraction * total) out.at<float>(v, u) = 0.0f;
+    }
+  }
+  return out;
+}
+
+// Steps, holes (0, NaN, inf) and noise, up to the image border.
+cv::Mat RandomSteppedDepth(int width, int height, uint32_t seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> noise(-0.03f, 0.03f);
+  std::uniform_int_distribution<int> pick(0, 19);
+  cv::Mat depth(height, width, CV_32FC1);
+  for (int v = 0; v < height; ++v) {
+    for (int u = 0; u < width; ++u) {
+      float d = (u * 7 / width + v * 3 / height) % 3 == 0 ? 1.0f : 1.6f;
+      d += noise(rng);
+      const int k = pick(rng);
+      if (k == 0) d = 0.0f;
+      if (k == 1) d = NAN;
+      if (k == 2) d = INFINITY;
+      depth.at<float>(v, u) = d;
+    }
+  }
+  return depth;
+}
+
+TEST(DepthFilter, ErosionEqualsTheTapByTapRuleOnEveryPixel) {
+  for (const int radius : {1, 3, 5}) {
+    for (const double fraction : {0.0, 0.3, 0.75}) {
+      const cv::Mat depth = RandomSteppedDepth(37, 23, 11 + radius);
+      const cv::Mat expected = ReferenceErosion(depth, radius, 0.05f, fraction);
+      for (const int threads : {1, 2}) {
+        const cv::Mat eroded =
+            ErodeDepthDiscontinuities(depth, radius, 0.05, fraction, threads);
+        ASSERT_EQ(eroded.size(), depth.size());
+        int differing = 0;
+        for (int v = 0; v < depth.rows; ++v) {
+          for (int u = 0; u < depth.cols; ++u) {
+            // Bitwise: 0 stays 0, kept pixels keep their exact depth.
+            differing += eroded.at<float>(v, u) != expected.at<float>(v, u);
+          }
+        }
+        EXPECT_EQ(differing, 0) << "radius " << radius << " fraction "
+                                << fraction << " threads " << threads;
+      }
+    }
+  }
+  // A window wider than the image.
+  const cv::Mat small = RandomSteppedDepth(4, 3, 5);
+  const cv::Mat expected = ReferenceErosion(small, 6, 0.05f, 0.3);
+  EXPECT_EQ(cv::norm(ErodeDepthDiscontinuities(small, 6, 0.05, 0.3, 1),
+                     expected, cv::NORM_INF),
+            0.0);
+}
+
+// The bilateral filter written out with exact weights: Gaussian in pixels
+// and in depth difference, taps beyond 4 sigma_depth and invalid ones left
+// out (DepthFilterOptions).
+cv::Mat ReferenceBilateral(const cv::Mat& depth, double sigma_space,
+                           double sigma_depth, int radius) {
+  cv::Mat out = cv::Mat::zeros(depth.size(), CV_32FC1);
+  for (int v = 0; v < depth.rows; ++v) {
+    for (int u = 0; u < depth.cols; ++u) {
+      const double d0 = depth.at<float>(v, u);
+      if (!IsValidDepth(d0)) continue;
+      double sum = 0.0;
+      double weight_sum = 0.0;
+      for (int y = v - radius; y <= v + radius; ++y) {
+        for (int x = u - radius; x <= u + radius; ++x) {
+          if (y < 0 || x < 0 || y >= depth.rows || x >= depth.cols) continue;
+          const double d = depth.at<float>(y, x);
+          if (!IsValidDepth(d) || std::abs(d - d0) >= 4.0 * sigma_depth) {
+            continue;
+          }
+          const double w = std::exp(-((x - u) * (x - u) + (y - v) * (y - v)) /
+                                    (2.0 * sigma_space * sigma_space)) *
+                           std::exp(-(d - d0) * (d - d0) /
+                                    (2.0 * sigma_depth * sigma_depth));
+          sum += w * d;
+          weight_sum += w;
+        }
+      }
+      out.at<float>(v, u) = static_cast<float>(sum / weight_sum);
+    }
+  }
+  return out;
+}
+
+TEST(DepthFilter, BilateralMatchesExactWeightsOnEveryPixel) {
+  for (const int radius : {1, 5, 8}) {
+    const cv::Mat depth = RandomSteppedDepth(41, 29, 23 + radius);
+    const cv::Mat expected = ReferenceBilateral(depth, 5.0, 0.1, radius);
+    const cv::Mat filtered = BilateralFilterDepth(depth, 5.0, 0.1, radius, 1);
+    double max_error = 0.0;
+    for (int v = 0; v < depth.rows; ++v) {
+      for (int u = 0; u < depth.cols; ++u) {
+        const float e = expected.at<float>(v, u);
+        const float f = filtered.at<float>(v, u);
+        // Holes stay holes, valid pixels stay valid.
+        ASSERT_EQ(e == 0.0f, f == 0.0f) << "pixel " << u << "," << v;
+        max_error = std::max<double>(max_error, std::abs(e - f));
+      }
+    }
+    // Depths 1 and 1.6 m with 3 cm noise: the range weights are tabulated
+    // (measured: at most 8 um off).
+    EXPECT_LT(max_error, 5e-5) << "radius " << radius;
+    EXPECT_EQ(
+        cv::norm(filtered, BilateralFilterDepth(depth, 5.0, 0.1, radius, 2),
+                 cv::NORM_INF),
+        0.0);
+  }
+}
+
 TEST(DepthFilter, NormalsOfATiltedPlanePointToTheCamera) {
   CameraIntrinsics camera;
   camera.width = 64;
