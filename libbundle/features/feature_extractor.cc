@@ -44,6 +44,63 @@ bool StrongerKeypoint(const cv::KeyPoint& a, const cv::KeyPoint& b) {
                                                      b.octave);
 }
 
+Keypoint ToKeypoint(const cv::KeyPoint& kp, const Vector3d& point_in_cam) {
+  Keypoint out;
+  out.pixel = Eigen::Vector2f(kp.pt.x, kp.pt.y);
+  out.size = kp.size;
+  out.angle = kp.angle;
+  out.response = kp.response;
+  out.octave = kp.octave;
+  out.point_in_cam = point_in_cam;
+  return out;
+}
+
+// SIFT in one pass: detectAndCompute describes every detected key from the
+// scale space it detected them in, and the best max_num_features keys with
+// depth keep their rows. detect() followed by compute() on the kept keys
+// built the Gaussian pyramid (on the doubled image) twice: 43 of 129 ms CPU
+// per 640x480 TUM frame went into the second build, while describing the
+// ~1000 extra keys costs a few ms. The descriptors are the same bits as
+// compute()'s whenever a kept key lies in the doubled octave (compute()
+// starts its pyramid at the lowest octave among the keys it is given).
+Status DetectAndDescribeSift(cv::Feature2D& sift, const FrameImages& images,
+                             const cv::Mat& mask, const FeatureOptions& options,
+                             std::vector<Keypoint>* keypoints,
+                             cv::Mat* descriptors) {
+  std::vector<cv::KeyPoint> detected;
+  cv::Mat described;
+  sift.detectAndCompute(images.gray, mask, detected, described);
+  if (described.rows != static_cast<int>(detected.size())) {
+    return InternalError("SIFT gave " + std::to_string(described.rows) +
+                         " descriptors for " + std::to_string(detected.size()) +
+                         " keypoints");
+  }
+  std::vector<int> order(detected.size());
+  for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::sort(order.begin(), order.end(), [&](int a, int b) {
+    return StrongerKeypoint(detected[a], detected[b]);
+  });
+  std::vector<int> rows;
+  keypoints->clear();
+  for (const int k : order) {
+    if (static_cast<int>(rows.size()) >= options.max_num_features) break;
+    const cv::KeyPoint& kp = detected[k];
+    const float d =
+        DepthAt(images.depth, kp.pt.x, kp.pt.y, options.depth_radius);
+    if (!IsValidDepth(d)) continue;
+    rows.push_back(k);
+    keypoints->push_back(
+        ToKeypoint(kp, images.camera.Unproject<double>(kp.pt.x, kp.pt.y, d)));
+  }
+  cv::Mat ordered(static_cast<int>(rows.size()), described.cols,
+                  described.type());
+  for (size_t r = 0; r < rows.size(); ++r) {
+    described.row(rows[r]).copyTo(ordered.row(static_cast<int>(r)));
+  }
+  *descriptors = ordered;
+  return Status::Ok();
+}
+
 }  // namespace
 
 const char* FeatureTypeName(FeatureType type) {
@@ -149,6 +206,10 @@ Status ExtractFeatures(const FrameImages& images, const FeatureOptions& options,
   } else {
     mask = images.valid_mask;
   }
+  if (options.type == FeatureType::kSift) {
+    return DetectAndDescribeSift(*detector, images, mask, options, keypoints,
+                                 descriptors);
+  }
   std::vector<cv::KeyPoint> detected;
   detector->detect(images.gray, detected, mask);
   std::sort(detected.begin(), detected.end(), StrongerKeypoint);
@@ -189,20 +250,11 @@ Status ExtractFeatures(const FrameImages& images, const FeatureOptions& options,
                   described.type());
   for (size_t k = 0; k < kept.size(); ++k) {
     if (row_of[k] < 0) continue;
-    const cv::KeyPoint& kp = kept[k];
-    Keypoint out;
-    out.pixel = Eigen::Vector2f(kp.pt.x, kp.pt.y);
-    out.size = kp.size;
-    out.angle = kp.angle;
-    out.response = kp.response;
-    out.octave = kp.octave;
-    out.point_in_cam = points[k];
     described.row(row_of[k]).copyTo(
         ordered.row(static_cast<int>(keypoints->size())));
-    keypoints->push_back(out);
+    keypoints->push_back(ToKeypoint(kept[k], points[k]));
   }
-  described = ordered;
-  *descriptors = described;
+  *descriptors = ordered;
   return Status::Ok();
 }
 
@@ -210,8 +262,10 @@ StatusOr<Frame> MakeFrame(const cv::Mat& color, const cv::Mat& depth,
                           const CameraIntrinsics& camera,
                           const FrameOptions& frame_options,
                           const FeatureOptions& feature_options) {
-  StatusOr<FrameImages> images =
-      PreprocessFrame(color, depth, camera, frame_options);
+  // The Frame keeps neither pyramid: build none.
+  FrameOptions options = frame_options;
+  options.pyramid_levels = 1;
+  StatusOr<FrameImages> images = PreprocessFrame(color, depth, camera, options);
   if (!images.ok()) return images.status();
   Frame frame;
   frame.camera = images->camera;
