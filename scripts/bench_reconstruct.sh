@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # End-to-end benchmark of `bundlekit reconstruct`: one line per run with
-# sequence, frames, wall s, fps, peak RSS (MB, /usr/bin/time -v or the
-# shell's getrusage via python3), ATE RMSE (cm, from report.json).
+# sequence, frames, wall s, fps, CPU s (user + sys; wall time is only
+# meaningful on an idle machine, CPU time also on a shared one), peak RSS
+# (MB, /usr/bin/time -v or the shell's getrusage via python3), ATE RMSE (cm,
+# from report.json).
 #
 #   scripts/bench_reconstruct.sh [--bin build/bundlekit] [--threads N]
 #       [--set key=value ...] [SEQUENCE|synthetic ...]
@@ -18,7 +20,7 @@ while [[ $# -gt 0 ]]; do
     --bin) bin="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
     --set) sets+=(--set "$2"); shift 2 ;;
-    -h|--help) sed -n 2,9p "$0"; exit 0 ;;
+    -h|--help) sed -n 2,11p "$0"; exit 0 ;;
     *) sequences+=("$1"); shift ;;
   esac
 done
@@ -28,7 +30,7 @@ if [[ ${#sequences[@]} -eq 0 ]]; then
   [[ -d "${shared}/tum_fr1_xyz_300" ]] && sequences+=("${shared}/tum_fr1_xyz_300")
 fi
 [[ -x "${bin}" ]] || { echo "bench_reconstruct: no binary at ${bin} (--bin)" >&2; exit 2; }
-printf '%-28s %7s %8s %7s %10s %8s\n' sequence frames wall_s fps peak_rss_mb ate_cm
+printf '%-28s %7s %8s %7s %8s %10s %8s\n' sequence frames wall_s fps cpu_s peak_rss_mb ate_cm
 for seq in "${sequences[@]}"; do
   out="$(mktemp -d)"
   args=(reconstruct --out "${out}" --threads "${threads}" --quiet "${sets[@]}")
@@ -37,24 +39,26 @@ for seq in "${sequences[@]}"; do
   if [[ -x /usr/bin/time ]]; then
     /usr/bin/time -v -o "${out}/time.txt" "${bin}" "${args[@]}" > "${out}/log.txt" 2>&1 || { echo "${seq}: failed (see ${out}/log.txt)"; continue; }
     rss_kb=$(awk -F: '/Maximum resident set size/ {gsub(/ /,"",$2); print $2}' "${out}/time.txt")
+    cpu_s=$(awk -F: '/User time|System time/ {s += $2} END {print s}' "${out}/time.txt")
   else
-    rss_kb=$(python3 - "${bin}" "${args[@]}" <<'PY'
+    read -r rss_kb cpu_s < <(python3 - "${bin}" "${args[@]}" <<'PY'
 import resource, subprocess, sys
 subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, check=True)
-print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(usage.ru_maxrss, usage.ru_utime + usage.ru_stime)
 PY
 ) || { echo "${seq}: failed"; continue; }
   fi
   end=$(date +%s.%N)
-  python3 - "${out}/report.json" "$(basename "${seq}")" "${start}" "${end}" "${rss_kb}" <<'PY'
+  python3 - "${out}/report.json" "$(basename "${seq}")" "${start}" "${end}" "${rss_kb}" "${cpu_s}" <<'PY'
 import json, sys
 report = json.load(open(sys.argv[1]))
 wall = float(sys.argv[4]) - float(sys.argv[3])
 frames = report["frames"]
 ate = report.get("evaluation", {}).get("ate", {}).get("rmse")
 ate_text = "%.2f" % (100 * ate) if ate is not None else "n/a"
-print("%-28s %7d %8.1f %7.2f %10.0f %8s" % (sys.argv[2], frames, wall, frames / wall,
-      float(sys.argv[5]) / 1024, ate_text))
+print("%-28s %7d %8.1f %7.2f %8.1f %10.0f %8s" % (sys.argv[2], frames, wall, frames / wall,
+      float(sys.argv[6]), float(sys.argv[5]) / 1024, ate_text))
 PY
   rm -rf "${out}"
 done
