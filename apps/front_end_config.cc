@@ -43,7 +43,17 @@ Status ReadFrames(const ConfigSection& s, FrameOptions* f) {
   BUNDLE_RETURN_IF_ERROR(c.Get("height", &f->dense.height));
   BUNDLE_RETURN_IF_ERROR(
       c.Get("intensity_blur_sigma", &f->dense.intensity_blur_sigma));
-  return c.Get("max_normal_depth_jump", &f->dense.max_normal_depth_jump);
+  BUNDLE_RETURN_IF_ERROR(
+      c.Get("max_normal_depth_jump", &f->dense.max_normal_depth_jump));
+  const ConfigSection t = s.Section("depth_timing");
+  BUNDLE_RETURN_IF_ERROR(t.Get("compensate", &f->depth_timing.compensate));
+  BUNDLE_RETURN_IF_ERROR(t.Get("max_offset_s", &f->depth_timing.max_offset_s));
+  BUNDLE_RETURN_IF_ERROR(t.Get("min_offset_s", &f->depth_timing.min_offset_s));
+  BUNDLE_RETURN_IF_ERROR(
+      t.Get("max_neighbor_dt_s", &f->depth_timing.max_neighbor_dt_s));
+  BUNDLE_RETURN_IF_ERROR(
+      t.Get("max_depth_jump", &f->depth_timing.max_depth_jump));
+  return t.Get("min_ray_normal_cos", &f->depth_timing.min_ray_normal_cos);
 }
 
 Status ReadFeatures(const ConfigSection& s, FeatureOptions* f) {

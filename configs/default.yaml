@@ -22,6 +22,13 @@ frames:
     height: 60             # pixels (s_downsampledHeight; 120 selectable)
     intensity_blur_sigma: 2.0     # full-res pixels, blur before downsampling
     max_normal_depth_jump: 0.1    # m per m of depth; larger = discontinuity
+  depth_timing:            # DepthTimingOptions: depth taken apart from colour (TUM fr1: 8-17 ms)
+    compensate: true       # move keypoints' depth and the dense cache to the colour time (bundler: chunk poses)
+    max_offset_s: 0.05     # s; larger depth/colour offsets are left alone
+    min_offset_s: 0.0005   # s; smaller ones are not worth it
+    max_neighbor_dt_s: 0.25  # s; motion only from neighbour poses this close in time
+    max_depth_jump: 0.1    # m per m; dense warp blends depth only below this jump
+    min_ray_normal_cos: 0.3  # keypoints: tangent-plane relift only above this ray/normal cosine
 
 # --- Front end: keypoints (FeatureOptions, libbundle/features) ---------------
 features:

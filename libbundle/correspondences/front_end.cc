@@ -1,5 +1,8 @@
 #include "libbundle/correspondences/front_end.h"
 
+#include <cmath>
+
+#include "libbundle/frames/depth_timing.h"
 #include "libbundle/util/parallel_for.h"
 
 namespace bundle {
@@ -71,6 +74,46 @@ StatusOr<std::vector<PairCorrespondences>> MatchFramePairs(
               });
   for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
   return results;
+}
+
+StatusOr<bool> CompensateDepthTimeFromNeighbor(const Frame& neighbor,
+                                               const FrontEndOptions& options,
+                                               Frame* frame) {
+  const DepthTimingOptions& timing = options.frames.depth_timing;
+  auto in_range = [&](const Frame& f) {
+    const double offset = std::abs(f.depth_timestamp - f.timestamp);
+    return offset >= timing.min_offset_s && offset <= timing.max_offset_s;
+  };
+  const double dt = neighbor.timestamp - frame->timestamp;
+  if (!timing.compensate || !in_range(*frame) || !(std::abs(dt) > 1e-6) ||
+      std::abs(dt) > timing.max_neighbor_dt_s) {
+    return false;
+  }
+  StatusOr<PairCorrespondences> pair =
+      MatchFramePair(*frame, neighbor, options);
+  if (!pair.ok()) return pair.status();
+  if (!pair->accepted) return false;
+  const double offset = frame->depth_timestamp - frame->timestamp;
+  const double neighbor_offset = neighbor.depth_timestamp - neighbor.timestamp;
+  Pose3d cam_from_neighbor = pair->cam_i_from_cam_j;
+  for (int round = 0; round < kNeighborRounds; ++round) {
+    Frame moved = *frame;
+    Frame moved_neighbor = neighbor;
+    CompensateDepthTime(ColorFromDepthCamera(cam_from_neighbor, dt, offset),
+                        timing, &moved);
+    if (in_range(neighbor)) {
+      CompensateDepthTime(
+          ColorFromDepthCamera(cam_from_neighbor, dt, neighbor_offset), timing,
+          &moved_neighbor);
+    }
+    const PairCorrespondences again = FilterMatches(
+        moved, moved_neighbor, pair->raw_matches, options.filters);
+    if (!again.accepted) break;
+    cam_from_neighbor = again.cam_i_from_cam_j;
+  }
+  CompensateDepthTime(ColorFromDepthCamera(cam_from_neighbor, dt, offset),
+                      timing, frame);
+  return true;
 }
 
 }  // namespace bundle

@@ -52,6 +52,21 @@ StatusOr<std::vector<PairCorrespondences>> MatchFramePairs(
     const std::vector<Frame>& frames, const std::vector<FramePair>& pairs,
     const FrontEndOptions& options, int num_threads);
 
+// Depth/colour time offset compensation of one frame without poses (the
+// front end alone, e.g. `bundlekit match`): `neighbor` is a frame close in
+// time (the next or previous one of the sequence). The two are matched and
+// filtered; the Kabsch pose over their time difference gives the camera's
+// velocity (constant in between), both frames are moved to their colour
+// times with it, the raw matches re-filtered and the velocity re-estimated
+// (kNeighborRounds times, so the estimate is not biased by the asynchrony
+// it corrects); then *frame is compensated (depth_timing.h). Returns false,
+// with *frame unchanged, when frames.depth_timing says there is nothing to
+// do, the neighbour is too far in time or the pair is not accepted.
+constexpr int kNeighborRounds = 2;
+StatusOr<bool> CompensateDepthTimeFromNeighbor(const Frame& neighbor,
+                                               const FrontEndOptions& options,
+                                               Frame* frame);
+
 }  // namespace bundle
 
 #endif  // LIBBUNDLE_CORRESPONDENCES_FRONT_END_H_

@@ -287,6 +287,7 @@ StatusOr<Frame> MakeFrame(const RgbdFrame& rgbd, const CameraIntrinsics& camera,
   }
   frame->id = rgbd.info.index;
   frame->timestamp = rgbd.info.timestamp;
+  frame->depth_timestamp = rgbd.info.depth_timestamp;
   frame->world_from_cam_gt = rgbd.info.world_from_cam_gt;
   return frame;
 }

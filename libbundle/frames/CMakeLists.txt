@@ -1,5 +1,5 @@
 bundle_add_library(NAME frames
-  SOURCES depth_filter.cc frame.cc
+  SOURCES depth_filter.cc depth_timing.cc frame.cc
   PUBLIC_DEPS Bundle::geometry Bundle::io opencv_core
   PRIVATE_DEPS opencv_imgproc)
 # The vectorised depth loops: no fused multiply-adds, so that every CPU clone

@@ -40,6 +40,7 @@ bool FrameOptions::Validate(std::string* error,
                             const std::string& prefix) const {
   if (!depth.Validate(error, prefix + ".depth")) return false;
   if (!dense.Validate(error, prefix + ".dense")) return false;
+  if (!depth_timing.Validate(error, prefix + ".depth_timing")) return false;
   if (pyramid_levels < 1 || pyramid_levels > 8) {
     return ValidationError(error, prefix + ".pyramid_levels", pyramid_levels,
                            "must be in [1, 8]");

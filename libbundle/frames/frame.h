@@ -22,6 +22,7 @@
 #include <opencv2/core/mat.hpp>
 
 #include "libbundle/frames/depth_filter.h"
+#include "libbundle/frames/depth_timing.h"
 #include "libbundle/geometry/camera.h"
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
@@ -61,6 +62,9 @@ struct FrameOptions {
   // Levels of FrameImages::intensity_pyramid / depth_pyramid (level 0 = full
   // resolution); 1 builds no extra level.
   int pyramid_levels = 3;
+  // Depth/colour time offset compensation (depth_timing.h); used by the
+  // bundler and `bundlekit match`, not by PreprocessFrame.
+  DepthTimingOptions depth_timing;
   // Threads for the per-pixel loops (<= 0: all). Results do not depend on it.
   int num_threads = 0;
 
@@ -82,7 +86,11 @@ struct Keypoint {
 // What is kept of one frame for the rest of the run.
 struct Frame {
   int id = -1;             // index of the frame in its sequence
-  double timestamp = 0.0;  // seconds
+  double timestamp = 0.0;  // seconds, of the colour image
+  // Seconds, of the depth image the keypoints' points and the dense cache
+  // come from; == timestamp once they are moved to the colour time
+  // (depth_timing.h).
+  double depth_timestamp = 0.0;
   // Pinhole camera of the undistorted full-resolution image.
   CameraIntrinsics camera;
   // Ground truth when the sequence has it (for tests and evaluation only).

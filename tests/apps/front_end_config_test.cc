@@ -34,6 +34,12 @@ FrontEndOptions Poisoned() {
   f.dense.height += 17;
   f.dense.intensity_blur_sigma += 17.0;
   f.dense.max_normal_depth_jump += 17.0;
+  f.depth_timing.compensate = !f.depth_timing.compensate;
+  f.depth_timing.max_offset_s += 17.0;
+  f.depth_timing.min_offset_s += 17.0;
+  f.depth_timing.max_neighbor_dt_s += 17.0;
+  f.depth_timing.max_depth_jump += 17.0;
+  f.depth_timing.min_ray_normal_cos += 17.0;
   FeatureOptions& e = o.features;
   e.type =
       e.type == FeatureType::kSift ? FeatureType::kOrb : FeatureType::kSift;
@@ -104,6 +110,18 @@ void ExpectDefaults(const FrontEndOptions& read) {
                frames.dense.intensity_blur_sigma);
   EXPECT_FIELD("frames.dense.max_normal_depth_jump",
                frames.dense.max_normal_depth_jump);
+  EXPECT_FIELD("frames.depth_timing.compensate",
+               frames.depth_timing.compensate);
+  EXPECT_FIELD("frames.depth_timing.max_offset_s",
+               frames.depth_timing.max_offset_s);
+  EXPECT_FIELD("frames.depth_timing.min_offset_s",
+               frames.depth_timing.min_offset_s);
+  EXPECT_FIELD("frames.depth_timing.max_neighbor_dt_s",
+               frames.depth_timing.max_neighbor_dt_s);
+  EXPECT_FIELD("frames.depth_timing.max_depth_jump",
+               frames.depth_timing.max_depth_jump);
+  EXPECT_FIELD("frames.depth_timing.min_ray_normal_cos",
+               frames.depth_timing.min_ray_normal_cos);
   EXPECT_FIELD("features.type", features.type);
   EXPECT_FIELD("features.max_num_features", features.max_num_features);
   EXPECT_FIELD("features.sift_octave_layers", features.sift_octave_layers);

@@ -1,6 +1,7 @@
 // The front end on real data: TUM fr1/xyz (../shared/data/tum_fr1_xyz_300;
 // skipped when absent). Pairs 1, 5, 10 and 30 frames apart from four start
 // frames, checked against the motion-capture ground truth.
+#include <algorithm>
 #include <cmath>
 #include <iostream>
 #include <map>
@@ -32,23 +33,43 @@ class TumFrontEndTest : public ::testing::Test {
     ASSERT_TRUE(reader.ok()) << reader.status().ToString();
     sequence_ = std::move(reader).value().release();
     frames_ = new std::vector<Frame>();
+    compensated_ = new std::vector<Frame>();
+    std::map<int, Frame> raw;  // the test frames and their next frames
+    auto read = [&](int id) {
+      if (raw.count(id) > 0) return;
+      StatusOr<RgbdFrame> rgbd = sequence_->ReadFrame(id);
+      ASSERT_TRUE(rgbd.ok()) << rgbd.status().ToString();
+      StatusOr<Frame> frame = MakeFrame(*rgbd, sequence_->info().camera,
+                                        options_.frames, options_.features);
+      ASSERT_TRUE(frame.ok()) << frame.status().ToString();
+      ASSERT_TRUE(frame->world_from_cam_gt.has_value());
+      raw[id] = std::move(frame).value();
+    };
     for (const int start : kGtStarts) {
       for (const int offset : {0, 1, 5, 10, 30}) {
-        StatusOr<RgbdFrame> rgbd = sequence_->ReadFrame(start + offset);
-        ASSERT_TRUE(rgbd.ok()) << rgbd.status().ToString();
-        StatusOr<Frame> frame = MakeFrame(*rgbd, sequence_->info().camera,
-                                          options_.frames, options_.features);
-        ASSERT_TRUE(frame.ok()) << frame.status().ToString();
-        ASSERT_TRUE(frame->world_from_cam_gt.has_value());
-        frames_->push_back(std::move(frame).value());
+        read(start + offset);
+        read(start + offset + 1);
+        frames_->push_back(raw.at(start + offset));
       }
+    }
+    // Depth moved to the colour time with the motion to the next frame (no
+    // ground truth).
+    for (const Frame& frame : *frames_) {
+      Frame moved = frame;
+      StatusOr<bool> done = CompensateDepthTimeFromNeighbor(
+          raw.at(frame.id + 1), options_, &moved);
+      ASSERT_TRUE(done.ok()) << done.status().ToString();
+      EXPECT_TRUE(*done) << "frame " << frame.id;
+      compensated_->push_back(std::move(moved));
     }
   }
   static void TearDownTestSuite() {
     delete sequence_;
     delete frames_;
+    delete compensated_;
     sequence_ = nullptr;
     frames_ = nullptr;
+    compensated_ = nullptr;
   }
   void SetUp() override {
     if (sequence_ == nullptr) GTEST_SKIP() << "tum_fr1_xyz_300 not found";
@@ -72,99 +93,134 @@ class TumFrontEndTest : public ::testing::Test {
   }
 
   static SequenceReader* sequence_;
-  static std::vector<Frame>* frames_;
+  static std::vector<Frame>* frames_;       // as MakeFrame gives them
+  static std::vector<Frame>* compensated_;  // frames_ at colour time
   static FrontEndOptions options_;
 };
 SequenceReader* TumFrontEndTest::sequence_ = nullptr;
 std::vector<Frame>* TumFrontEndTest::frames_ = nullptr;
+std::vector<Frame>* TumFrontEndTest::compensated_ = nullptr;
 FrontEndOptions TumFrontEndTest::options_;
 
+// What one pair's result says against the ground truth.
+struct PairCheck {
+  int num_accepted = 0;
+  double fraction_within = 0.0;  // of accepted correspondences within 3 cm
+  double t_error = 0.0;          // Kabsch vs GT, metres
+  double r_error_deg = 0.0;
+  bool Strict() const {
+    return fraction_within >= 0.99 && t_error < 0.02 && r_error_deg < 1.0;
+  }
+};
+
+PairCheck CheckPair(const Frame& fi, const Frame& fj,
+                    const PairCorrespondences& pair) {
+  PairCheck check;
+  const Pose3d gt = fi.world_from_cam_gt->Inverse() * *fj.world_from_cam_gt;
+  const Pose3d error = gt.Inverse() * pair.cam_i_from_cam_j;
+  int within = 0;
+  for (const Correspondence& c : pair.correspondences) {
+    if ((gt * c.point_in_cam_j - c.point_in_cam_i).norm() < 0.03) ++within;
+  }
+  check.num_accepted = static_cast<int>(pair.correspondences.size());
+  check.fraction_within =
+      static_cast<double>(within) / std::max<size_t>(1, check.num_accepted);
+  check.t_error = error.translation().norm();
+  check.r_error_deg = RotationAngle(error) * 180.0 / M_PI;
+  return check;
+}
+
 // The criteria (>= 99% of the accepted correspondences within 3 cm
-// under the GT relative pose, Kabsch within 2 cm / 1 degree) hold on 10 of
-// these 16 pairs, asserted by name below. The other 6 are accepted, their
-// Kabsch poses explain the frames' own dense caches at least as well as the
-// GT does (checked), and they miss the criteria by the data's error, not the
-// filter's (measured with a scratch diagnostic, 24 pairs from 6 starts):
+// under the GT relative pose, Kabsch within 2 cm / 1 degree), on the frames
+// as MakeFrame gives them and on the same frames with their depth moved to
+// the colour time (CompensateDepthTimeFromNeighbor: motion from the next
+// frame, no ground truth). Measured last session on the raw frames (scratch
+// diagnostic, 24 pairs from 6 starts):
 //   - depth and colour are not simultaneous: each depth image is 8-17 ms
 //     from its colour image, before or after, and the camera moves ~0.35 m/s
 //     along its axis, so a keypoint's depth is ~5 mm off in z; pairs whose
-//     two offsets have opposite signs (0-10: -15 / +15 ms) see ~1 cm. With
-//     the depth moved to the colour time by the GT motion, 0-10 goes from
-//     91.7% to 97.2% within 3 cm, 100-130 from 86.5% to 100%, 150-160 from
-//     75.4% to 88.6%, 250-280 from 76.5% to 92.6%;
+//     two offsets have opposite signs (0-10: -15 / +15 ms) see ~1 cm. The
+//     raw frames meet the criteria on 10 of the 16 pairs;
 //   - no GT time shift explains it: shifting the GT by -40..+40 ms, pairs
 //     from frame 0 are best at 0 ms, pairs from 150 at -40 ms (150-180: 46%
 //     -> 86% within 3 cm), i.e. no one offset;
 //   - no depth scale explains it: the scale fitted per pair ranges 0.65-1.55
 //     (pooled 1.029); TUM's fr1 factor 1.035 improves 0-x pairs slightly and
-//     worsens 150-x pairs;
-//   - what is left, a uniform +2.4 cm z offset on 150-160 / 150-180 after
-//     the timing correction, was not explained (suspects: the Kinect's
-//     depth-dependent error, the GT's hand-eye calibration).
-// Frame 150's pairs 5, 10, 30 apart and 0-10, 100-130, 250-280 therefore
-// carry the measured bounds with a margin. The exact criteria are also
-// checked on the synthetic sequence (synthetic_front_end_test).
+//     worsens 150-x pairs.
+// The compensated frames must meet the criteria on every pair of `strict`;
+// the others carry measured bounds with a margin. The exact criteria are
+// also checked on the synthetic sequence (synthetic_front_end_test).
 TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
-  StatusOr<std::vector<PairCorrespondences>> results =
+  StatusOr<std::vector<PairCorrespondences>> raw_results =
       MatchFramePairs(*frames_, TestPairs(), options_, 2);
+  ASSERT_TRUE(raw_results.ok()) << raw_results.status().ToString();
+  StatusOr<std::vector<PairCorrespondences>> results =
+      MatchFramePairs(*compensated_, TestPairs(), options_, 2);
   ASSERT_TRUE(results.ok()) << results.status().ToString();
   FilterOptions tight = options_.filters;
   tight.dense_max_distance = 0.03;
-  // Pairs meeting the criteria (see above).
+  // Pairs meeting the criteria after compensation (see above).
   const std::set<std::pair<int, int>> strict = {
       {0, 1},     {0, 5},     {0, 30},    {100, 101}, {100, 105},
       {100, 110}, {150, 151}, {250, 251}, {250, 255}, {250, 260}};
   int num_strict = 0;
-  for (const PairCorrespondences& pair : *results) {
-    const Frame& fi = (*frames_)[Slot(pair.frame_i)];
-    const Frame& fj = (*frames_)[Slot(pair.frame_j)];
+  int num_strict_raw = 0;
+  for (size_t q = 0; q < results->size(); ++q) {
+    const PairCorrespondences& pair = (*results)[q];
+    const PairCorrespondences& raw_pair = (*raw_results)[q];
+    const Frame& fi = (*compensated_)[Slot(pair.frame_i)];
+    const Frame& fj = (*compensated_)[Slot(pair.frame_j)];
     SCOPED_TRACE("pair " + std::to_string(pair.frame_i) + "-" +
                  std::to_string(pair.frame_j));
     EXPECT_GT(fi.keypoints.size(), 500u);
+    ASSERT_TRUE(raw_pair.accepted)
+        << FilterStageName(raw_pair.stage) << ": " << raw_pair.reason;
     ASSERT_TRUE(pair.accepted)
         << FilterStageName(pair.stage) << ": " << pair.reason;
     EXPECT_GE(pair.correspondences.size(), 20u);
-    const Pose3d gt = fi.world_from_cam_gt->Inverse() * *fj.world_from_cam_gt;
-    const Pose3d error = gt.Inverse() * pair.cam_i_from_cam_j;
-    int within = 0;
     for (const Correspondence& c : pair.correspondences) {
       EXPECT_LT(
           (pair.cam_i_from_cam_j * c.point_in_cam_j - c.point_in_cam_i).norm(),
           options_.filters.kabsch_max_residual);
-      if ((gt * c.point_in_cam_j - c.point_in_cam_i).norm() < 0.03) ++within;
     }
-    const double fraction =
-        static_cast<double>(within) / pair.correspondences.size();
-    const double t_error = error.translation().norm();
-    const double r_error_deg = RotationAngle(error) * 180.0 / M_PI;
+    const PairCheck before =
+        CheckPair((*frames_)[Slot(pair.frame_i)],
+                  (*frames_)[Slot(pair.frame_j)], raw_pair);
+    const PairCheck check = CheckPair(fi, fj, pair);
+    const Pose3d gt = fi.world_from_cam_gt->Inverse() * *fj.world_from_cam_gt;
     const DenseVerification dense_gt =
         VerifyDense(fj.dense, fi.dense, gt, tight);
     const DenseVerification dense_est =
         VerifyDense(fj.dense, fi.dense, pair.cam_i_from_cam_j, tight);
-    std::cout << "pair " << pair.frame_i << "-" << pair.frame_j << ": "
-              << pair.correspondences.size() << " accepted, "
-              << 100.0 * fraction << "% within 3 cm of GT, Kabsch vs GT "
-              << 100.0 * t_error << " cm " << r_error_deg
+    std::cout << "pair " << pair.frame_i << "-" << pair.frame_j
+              << ": raw / compensated: accepted " << before.num_accepted
+              << " / " << check.num_accepted << ", within 3 cm of GT "
+              << 100.0 * before.fraction_within << " / "
+              << 100.0 * check.fraction_within << " %, Kabsch vs GT "
+              << 100.0 * before.t_error << " / " << 100.0 * check.t_error
+              << " cm, " << before.r_error_deg << " / " << check.r_error_deg
               << " deg; dense consistent " << dense_est.valid_fraction
               << " (Kabsch) vs " << dense_gt.valid_fraction << " (GT)\n";
     EXPECT_GE(dense_est.valid_fraction, 0.98 * dense_gt.valid_fraction);
     if (strict.count({pair.frame_i, pair.frame_j}) > 0) {
-      EXPECT_GE(fraction, 0.99);
-      EXPECT_LT(t_error, 0.02);
-      EXPECT_LT(r_error_deg, 1.0);
+      EXPECT_GE(check.fraction_within, 0.99);
+      EXPECT_LT(check.t_error, 0.02);
+      EXPECT_LT(check.r_error_deg, 1.0);
     } else {
-      EXPECT_GE(fraction, 0.4);     // 0.46 measured (150-180)
-      EXPECT_LT(t_error, 0.045);    // 3.8 cm (250-280)
-      EXPECT_LT(r_error_deg, 3.0);  // 2.65 degrees (250-280)
+      EXPECT_GE(check.fraction_within, 0.4);
+      EXPECT_LT(check.t_error, 0.045);
+      EXPECT_LT(check.r_error_deg, 3.0);
     }
-    if (fraction >= 0.99 && t_error < 0.02 && r_error_deg < 1.0) ++num_strict;
+    num_strict += check.Strict();
+    num_strict_raw += before.Strict();
     // Counts never grow stage to stage.
     EXPECT_LE(pair.counts.raw, options_.matching.max_num_matches);
     EXPECT_LE(pair.counts.kabsch, pair.counts.raw);
     EXPECT_EQ(pair.counts.dense_verify,
               static_cast<int>(pair.correspondences.size()));
   }
-  std::cout << num_strict << " of " << results->size()
+  std::cout << num_strict_raw << " (raw) / " << num_strict
+            << " (compensated) of " << results->size()
             << " pairs meet the issue's criteria\n";
   EXPECT_GE(num_strict, static_cast<int>(strict.size()));
 }
