@@ -9,6 +9,7 @@
 #include <utility>
 
 #include "libbundle/features/feature_extractor.h"
+#include "libbundle/frames/depth_timing.h"
 #include "libbundle/tracking/icp.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/progress.h"
@@ -417,6 +418,7 @@ Frame MergeKeyframe(const std::vector<FrameSlot>& chunk, int anchor,
   Frame keyframe;
   keyframe.id = base.id;
   keyframe.timestamp = base.timestamp;
+  keyframe.depth_timestamp = base.depth_timestamp;
   keyframe.camera = base.camera;
   keyframe.world_from_cam_gt = base.world_from_cam_gt;
   keyframe.dense = base.dense;
@@ -611,6 +613,37 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
         why[k] += "; ICP fallback against frame " + std::to_string(start + i) +
                   " failed: " + icp_why;
       }
+    }
+
+    // --- depth/colour time offset: the chained poses give the camera motion
+    // around each frame; its keypoints' points and dense cache move to its
+    // colour time (depth_timing.h; a carried frame is already there) and the
+    // correspondences are re-read from the moved keypoints.
+    const DepthTimingOptions& timing = options.front_end.frames.depth_timing;
+    if (timing.compensate) {
+      Timer timing_timer;
+      std::vector<const Frame*> timed(n);
+      for (int k = 0; k < n; ++k) timed[k] = &frames[k];
+      const std::vector<std::optional<Pose3d>> color_from_depth =
+          EstimateColorFromDepth(timed, chained, timing);
+      ParallelFor(0, n, threads, [&](int64_t k) {
+        if (!color_from_depth[k]) return;
+        CompensateDepthTime(*color_from_depth[k], timing, &frames[k]);
+        slots[k].frame.keypoints = frames[k].keypoints;
+        slots[k].frame.dense = frames[k].dense;
+        slots[k].frame.depth_timestamp = frames[k].depth_timestamp;
+        icp_frames[k].reset();
+        icp_errors[k].clear();
+      });
+      for (PairCorrespondences& p : *matched) {
+        for (Correspondence& c : p.correspondences) {
+          c.point_in_cam_i =
+              frames[p.frame_i].keypoints[c.keypoint_i].point_in_cam;
+          c.point_in_cam_j =
+              frames[p.frame_j].keypoints[c.keypoint_j].point_in_cam;
+        }
+      }
+      result.times.depth_timing_s += timing_timer.ElapsedSeconds();
     }
 
     // --- local solve

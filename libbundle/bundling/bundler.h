@@ -9,7 +9,10 @@
 //     (nearest earlier accepted frame); a frame with depth but no keypoint
 //     match is aligned by ICP to the nearest earlier placed frame
 //     (bundling.icp_fallback) and tied to it by virtual correspondences and
-//     a dense pair; the chunk is solved (sparse + dense
+//     a dense pair; with frames.depth_timing.compensate the chained poses
+//     give the camera motion around each frame, and its keypoints' points
+//     and dense cache are moved from the depth image's time to the colour
+//     image's (frames/depth_timing.h); the chunk is solved (sparse + dense
 //     depth, weight schedule per GN step); after each solve the pair with the
 //     largest max residual above local.max_residual loses its
 //     correspondences and the solve repeats. The optimised chunk is verified
@@ -113,6 +116,9 @@ struct BundlingTimes {
   double features_s = 0.0;  // reading + preprocessing + extraction
   double local_matching_s = 0.0;
   double local_solve_s = 0.0;
+  // Depth/colour time offset compensation of the chunk frames (part of
+  // local_solve_s).
+  double depth_timing_s = 0.0;
   double global_matching_s = 0.0;
   double global_solve_s = 0.0;
   double refine_s = 0.0;
