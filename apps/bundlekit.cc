@@ -1,12 +1,27 @@
 // bundlekit: offline global RGB-D bundling. `bundlekit help` lists commands.
 #include <iostream>
 
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
+
 #include <glog/logging.h>
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
 
 int main(int argc, char** argv) {
+#if defined(__GLIBC__)
+  // Every frame allocates and frees the same large buffers (SIFT's scale
+  // space, ~50 MB; full-resolution float images). By default glibc hands
+  // them back to the kernel at once (mmap above 128 KB, heap trimming) and
+  // the next frame page-faults them in again: 15 % of a fr1/xyz reconstruct's
+  // CPU time. Keep freed memory for reuse: blocks up to 32 MB come from the
+  // heap, and a heap is trimmed only when 256 MB lie free at its top
+  // (fr1/xyz 300: CPU user+sys 121 -> 91 s, peak RSS 1320 -> 1337 MB).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   google::InitGoogleLogging(argv[0]);
   FLAGS_logtostderr = true;
   FLAGS_minloglevel = google::GLOG_WARNING;
