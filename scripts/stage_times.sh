@@ -41,9 +41,9 @@ stage() {
 stage_report() {
   [ -s "$BUNDLE_STAGE_LOG" ] || return 0
   echo "stage times (wall and CPU user+sys, seconds):"
-  awk -F'\t' '{ printf "  %-34s %6d s wall %7d s CPU%s\n", $1, $2, $3,
+  awk -F'\t' '{ printf "  %-38s %6d s wall %7d s CPU%s\n", $1, $2, $3,
                 ($4 == 0 ? "" : "  FAILED (exit " $4 ")"); w += $2; c += $3 }
-              END { printf "  %-34s %6d s wall %7d s CPU\n", "total", w, c }' \
+              END { printf "  %-38s %6d s wall %7d s CPU\n", "total", w, c }' \
       "$BUNDLE_STAGE_LOG"
   if [ -n "${_stage_log_owner:-}" ]; then rm -f "$BUNDLE_STAGE_LOG"; fi
 }
