@@ -165,6 +165,8 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
       {100, 110}, {150, 151}, {250, 251}, {250, 255}, {250, 260}};
   int num_strict = 0;
   int num_strict_raw = 0;
+  double sum_within = 0.0, sum_within_raw = 0.0;
+  double sum_t_error = 0.0, sum_t_error_raw = 0.0;
   for (size_t q = 0; q < results->size(); ++q) {
     const PairCorrespondences& pair = (*results)[q];
     const PairCorrespondences& raw_pair = (*raw_results)[q];
@@ -207,12 +209,18 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
       EXPECT_LT(check.t_error, 0.02);
       EXPECT_LT(check.r_error_deg, 1.0);
     } else {
-      EXPECT_GE(check.fraction_within, 0.4);
-      EXPECT_LT(check.t_error, 0.045);
-      EXPECT_LT(check.r_error_deg, 3.0);
+      // Compensated (raw) worst: 150-180 70.2% (46.0%) within 3 cm,
+      // 250-280 2.95 cm (3.77 cm) and 2.30 degrees (2.65).
+      EXPECT_GE(check.fraction_within, 0.65);
+      EXPECT_LT(check.t_error, 0.035);
+      EXPECT_LT(check.r_error_deg, 2.6);
     }
     num_strict += check.Strict();
     num_strict_raw += before.Strict();
+    sum_within += check.fraction_within;
+    sum_within_raw += before.fraction_within;
+    sum_t_error += check.t_error;
+    sum_t_error_raw += before.t_error;
     // Counts never grow stage to stage.
     EXPECT_LE(pair.counts.raw, options_.matching.max_num_matches);
     EXPECT_LE(pair.counts.kabsch, pair.counts.raw);
@@ -223,6 +231,15 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
             << " (compensated) of " << results->size()
             << " pairs meet the issue's criteria\n";
   EXPECT_GE(num_strict, static_cast<int>(strict.size()));
+  // Compensation helps on the whole: mean fraction within 3 cm 92.2 ->
+  // 95.8 %, mean Kabsch error 1.51 -> 1.23 cm (measured).
+  std::cout << "mean within 3 cm " << 100.0 * sum_within_raw / results->size()
+            << " -> " << 100.0 * sum_within / results->size()
+            << " %, mean Kabsch error "
+            << 100.0 * sum_t_error_raw / results->size() << " -> "
+            << 100.0 * sum_t_error / results->size() << " cm\n";
+  EXPECT_GT(sum_within, sum_within_raw + 0.02 * results->size());
+  EXPECT_LT(sum_t_error, 0.9 * sum_t_error_raw);
 }
 
 TEST_F(TumFrontEndTest, DeterministicAcrossRunsAndThreads) {
