@@ -26,6 +26,7 @@ Status FuseFrames(const SequenceReader& reader,
   }
   FrameOptions options = frame_options;
   options.num_threads = 1;
+  options.pyramid_levels = 1;  // fusion reads only the full-resolution images
   Progress progress("integrate", static_cast<int64_t>(todo.size()),
                     show_progress);
   const int batch = std::max(1, 2 * threads);
