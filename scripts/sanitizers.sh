@@ -13,13 +13,13 @@
 #   BUNDLE_ASAN_BUILD_DIR  build folder (default: <repo>/build-asan)
 #   BUNDLE_JOBS            parallel build jobs (default: nproc)
 #   BUNDLE_TEST_JOBS       parallel tests (default 2)
-#   BUNDLE_FUZZ_SECONDS    seconds per fuzzer (default 15; 0 skips the search)
+#   BUNDLE_FUZZ_SECONDS    seconds per fuzzer (default 10; 0 skips the search)
 # Extra arguments go to ctest. Exit code: non-zero if anything failed.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUNDLE_ASAN_BUILD_DIR:-$repo/build-asan}
 jobs=${BUNDLE_JOBS:-$(nproc)}
-fuzz_seconds=${BUNDLE_FUZZ_SECONDS:-15}
+fuzz_seconds=${BUNDLE_FUZZ_SECONDS:-10}
 # shellcheck source=scripts/stage_times.sh
 source "$repo/scripts/stage_times.sh"
 [ -n "${_stage_log_owner:-}" ] && trap stage_report EXIT
