@@ -263,20 +263,26 @@ Status AttachGroundTruth(const Trajectory& groundtruth,
       nearest = before;
       nearest_dt = t - groundtruth[before].timestamp;
     }
+    // The GT poses bracketing t, both close enough to interpolate.
+    const bool bracketed =
+        before >= 0 && after < n &&
+        t - groundtruth[before].timestamp <= options.gt_max_interpolation_dt &&
+        groundtruth[after].timestamp - t <= options.gt_max_interpolation_dt;
+    auto interpolated = [&] {
+      const double a = groundtruth[before].timestamp;
+      const double b = groundtruth[after].timestamp;
+      return Interpolate(groundtruth[before].world_from_cam,
+                         groundtruth[after].world_from_cam, (t - a) / (b - a));
+    };
     if (nearest >= 0 && nearest_dt <= options.gt_max_dt) {
-      frame.world_from_cam_gt = groundtruth[nearest].world_from_cam;
+      frame.world_from_cam_gt =
+          bracketed ? interpolated() : groundtruth[nearest].world_from_cam;
       ++info->num_gt_exact;
       gap_interval = -1;
       continue;
     }
-    if (before >= 0 && after < n &&
-        t - groundtruth[before].timestamp <= options.gt_max_interpolation_dt &&
-        groundtruth[after].timestamp - t <= options.gt_max_interpolation_dt) {
-      const double a = groundtruth[before].timestamp;
-      const double b = groundtruth[after].timestamp;
-      frame.world_from_cam_gt =
-          Interpolate(groundtruth[before].world_from_cam,
-                      groundtruth[after].world_from_cam, (t - a) / (b - a));
+    if (bracketed) {
+      frame.world_from_cam_gt = interpolated();
       frame.gt_interpolated = true;
       ++info->num_gt_interpolated;
     } else {

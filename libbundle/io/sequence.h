@@ -38,12 +38,17 @@
 // camera_intrinsic.json, .sens header); otherwise primesense_default.
 // SequenceInfo::camera_reason says which and why.
 //
-// Ground truth per frame, by the colour timestamp: the nearest GT pose when
-// |dt| <= gt_max_dt (0.02 s); otherwise a pose interpolated between the GT
-// poses bracketing the frame (Interpolate: slerp + lerp) when both are within
-// gt_max_interpolation_dt (0.1 s); otherwise none. Stretches of GT with
-// poses farther apart than 2 * gt_max_dt that affect at least one frame are
-// reported in SequenceInfo::gt_gaps; no frame is dropped for missing GT.
+// Ground truth per frame, by the colour timestamp: the pose interpolated
+// between the GT poses bracketing the frame (Interpolate: slerp + lerp) when
+// both are within gt_max_interpolation_dt (0.1 s); at the ends of the GT, the
+// nearest GT pose when |dt| <= gt_max_dt (0.02 s); otherwise none. A frame
+// with a GT pose within gt_max_dt counts as exact, one without as
+// interpolated across a gap (FrameInfo::gt_interpolated). Interpolating
+// matters: motion capture runs at 100-120 Hz, so the nearest pose is up to
+// ~5 ms off the frame (~2 mm at 0.35 m/s, and the rotation over 5 ms).
+// Stretches of GT with poses farther apart than 2 * gt_max_dt that affect at
+// least one frame are reported in SequenceInfo::gt_gaps; no frame is dropped
+// for missing GT.
 //
 // Errors: a missing or empty list, wrong arity, unparsable, NaN, unsorted or
 // duplicate timestamps give a Status naming "file:line". Image errors
@@ -81,10 +86,11 @@ struct SequenceOptions {
   // TUM/ICL associations file to use instead of pairing rgb.txt and
   // depth.txt; "" = one found in the folder, if any.
   std::string associations = "";
-  // A GT pose within this time of a frame is used as is (seconds).
+  // A frame with a GT pose within this time has exact GT (seconds); at the
+  // ends of the GT that pose is used as is.
   double gt_max_dt = 0.02;
-  // Otherwise GT poses before and after the frame, both within this time
-  // (seconds), are interpolated.
+  // GT poses before and after the frame, both within this time (seconds),
+  // are interpolated.
   double gt_max_interpolation_dt = 0.1;
   // How rgb.txt and depth.txt are paired (when no associations file is
   // used): "nearest" gives every colour image its nearest depth image
@@ -113,7 +119,8 @@ struct FrameInfo {
   std::string depth_path;        // file the depth image is read from
   // Ground truth, when the sequence has it for this frame.
   std::optional<Pose3d> world_from_cam_gt;
-  bool gt_interpolated = false;  // the GT pose was interpolated
+  // No GT pose within gt_max_dt: the pose was interpolated across a gap.
+  bool gt_interpolated = false;
 };
 
 struct RgbdFrame {

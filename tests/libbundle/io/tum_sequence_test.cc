@@ -172,7 +172,8 @@ TEST(TumSequence, AssociationsFileIsHonoured) {
 TEST(TumSequence, GroundTruthExactInterpolatedAndGaps) {
   ScopedTempDir dir;
   // Frames at 10.0, 10.1, 10.2, 10.3; GT at 9.99, 10.05, 10.15, 10.23:
-  //   10.0: 0.01 from 9.99                   -> exact
+  //   10.0: 0.01 from 9.99                   -> exact, interpolated between
+  //         9.99 and 10.05 (x = 1/6), not the nearest pose (x = 0)
   //   10.1: 0.05 either side (10.05, 10.15)  -> interpolated, x = 1.5
   //   10.2: 0.05 / 0.03 (10.15, 10.23)       -> interpolated, x = 2.625
   //   10.3: after the last pose              -> none
@@ -192,6 +193,8 @@ TEST(TumSequence, GroundTruthExactInterpolatedAndGaps) {
   EXPECT_EQ(info.num_gt_interpolated, 2);
   EXPECT_EQ(info.num_gt_missing, 1);
   EXPECT_FALSE((*reader)->Frame(0).gt_interpolated);
+  EXPECT_NEAR((*reader)->Frame(0).world_from_cam_gt->translation().x(),
+              1.0 / 6.0, 1e-9);
   const FrameInfo& f1 = (*reader)->Frame(1);
   ASSERT_TRUE(f1.world_from_cam_gt.has_value());
   EXPECT_TRUE(f1.gt_interpolated);
@@ -238,6 +241,12 @@ TEST(TumSequence, FramesBeyondTheGroundTruthHaveNone) {
   const SequenceInfo& info = (*reader)->info();
   EXPECT_EQ(info.num_gt_exact, 2);  // 10.0 and 10.1 (0.01 from 10.11)
   EXPECT_EQ(info.num_gt_missing, 2);
+  // 10.0: no GT pose before it, so the pose at 10.0 as is; 10.1: between
+  // 10.0 and 10.11.
+  EXPECT_NEAR((*reader)->Frame(0).world_from_cam_gt->translation().x(), 0.0,
+              1e-12);
+  EXPECT_NEAR((*reader)->Frame(1).world_from_cam_gt->translation().x(),
+              0.1 / 0.11, 1e-9);
   ASSERT_EQ(info.gt_gaps.size(), 1u);
   EXPECT_EQ(info.gt_gaps[0].begin, 10.11);
   EXPECT_TRUE(std::isinf(info.gt_gaps[0].end));
