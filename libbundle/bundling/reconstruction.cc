@@ -9,6 +9,28 @@
 
 namespace bundle {
 
+std::vector<std::optional<Pose3d>> WorldFromDepthCam(
+    const SequenceReader& reader, const std::vector<FrameResult>& frames,
+    const DepthTimingOptions& options) {
+  const size_t n = frames.size();
+  std::vector<FrameTimestamps> timestamps(n);
+  std::vector<std::optional<Pose3d>> world_from_cam(n);
+  for (size_t i = 0; i < n; ++i) {
+    const FrameInfo& info = reader.Frame(frames[i].index);
+    timestamps[i] = {info.timestamp, info.depth_timestamp};
+    if (frames[i].valid) world_from_cam[i] = frames[i].world_from_cam;
+  }
+  const std::vector<std::optional<Pose3d>> color_from_depth =
+      EstimateColorFromDepth(timestamps, world_from_cam, options);
+  std::vector<std::optional<Pose3d>> world_from_depth_cam(n);
+  for (size_t i = 0; i < n; ++i) {
+    if (color_from_depth[i]) {
+      world_from_depth_cam[i] = *world_from_cam[i] * *color_from_depth[i];
+    }
+  }
+  return world_from_depth_cam;
+}
+
 Status FuseFrames(const SequenceReader& reader,
                   const std::vector<FrameResult>& frames,
                   const FrameOptions& frame_options, int num_threads,
@@ -16,14 +38,17 @@ Status FuseFrames(const SequenceReader& reader,
                   FusionSummary* summary) {
   Timer timer;
   const int threads = ResolveNumThreads(num_threads);
+  // Positions in `frames` of the valid frames.
   std::vector<int> todo;
-  for (const FrameResult& f : frames) {
-    if (f.valid) {
-      todo.push_back(f.index);
+  for (size_t i = 0; i < frames.size(); ++i) {
+    if (frames[i].valid) {
+      todo.push_back(static_cast<int>(i));
     } else {
       ++summary->num_skipped_invalid;
     }
   }
+  const std::vector<std::optional<Pose3d>> world_from_depth_cam =
+      WorldFromDepthCam(reader, frames, frame_options.depth_timing);
   FrameOptions options = frame_options;
   options.num_threads = 1;
   options.pyramid_levels = 1;  // fusion reads only the full-resolution images
@@ -35,7 +60,7 @@ Status FuseFrames(const SequenceReader& reader,
     std::vector<std::optional<FrameImages>> images(end - begin);
     std::vector<std::string> errors(end - begin);
     ParallelFor(0, static_cast<int64_t>(end - begin), threads, [&](int64_t k) {
-      const int index = todo[begin + k];
+      const int index = frames[todo[begin + k]].index;
       StatusOr<RgbdFrame> rgbd = reader.ReadFrame(index);
       if (!rgbd.ok()) {
         errors[k] = rgbd.status().message();
@@ -56,9 +81,19 @@ Status FuseFrames(const SequenceReader& reader,
         continue;
       }
       const FrameImages& im = *images[k];
-      BUNDLE_RETURN_IF_ERROR(
-          volume->Integrate(im.depth, im.color, im.camera,
-                            frames[todo[begin + k]].world_from_cam));
+      const int i = todo[begin + k];
+      const Pose3d& world_from_cam = frames[i].world_from_cam;
+      if (!world_from_depth_cam[i]) {
+        BUNDLE_RETURN_IF_ERROR(
+            volume->Integrate(im.depth, im.color, im.camera, world_from_cam));
+      } else {
+        // The sdf from the depth at its own pose, the colour from the colour
+        // image at the colour pose (each voxel projected into both cameras).
+        BUNDLE_RETURN_IF_ERROR(volume->Integrate(im.depth, im.color, im.camera,
+                                                 *world_from_depth_cam[i],
+                                                 world_from_cam));
+        ++summary->num_depth_time_compensated;
+      }
       ++summary->num_integrated;
     }
     progress.Advance(static_cast<int64_t>(end - begin));

@@ -102,20 +102,40 @@ std::vector<std::optional<Pose3d>> EstimateColorFromDepth(
     const std::vector<std::optional<Pose3d>>& world_from_cam,
     const DepthTimingOptions& options) {
   const int n = static_cast<int>(frames.size());
+  if (static_cast<int>(world_from_cam.size()) != n) {
+    return std::vector<std::optional<Pose3d>>(n);
+  }
+  // A missing frame is a frame without a pose: never estimated, never used
+  // as a neighbour.
+  std::vector<FrameTimestamps> timestamps(n);
+  std::vector<std::optional<Pose3d>> poses(n);
+  for (int k = 0; k < n; ++k) {
+    if (frames[k] == nullptr) continue;
+    timestamps[k] = {frames[k]->timestamp, frames[k]->depth_timestamp};
+    poses[k] = world_from_cam[k];
+  }
+  return EstimateColorFromDepth(timestamps, poses, options);
+}
+
+std::vector<std::optional<Pose3d>> EstimateColorFromDepth(
+    const std::vector<FrameTimestamps>& frames,
+    const std::vector<std::optional<Pose3d>>& world_from_cam,
+    const DepthTimingOptions& options) {
+  const int n = static_cast<int>(frames.size());
   std::vector<std::optional<Pose3d>> result(n);
   if (!options.compensate || static_cast<int>(world_from_cam.size()) != n) {
     return result;
   }
   for (int k = 0; k < n; ++k) {
-    if (!world_from_cam[k] || frames[k] == nullptr) continue;
-    const double offset = frames[k]->depth_timestamp - frames[k]->timestamp;
+    if (!world_from_cam[k]) continue;
+    const double offset = frames[k].depth_s - frames[k].color_s;
     if (!(std::abs(offset) >= options.min_offset_s &&
           std::abs(offset) <= options.max_offset_s)) {
       continue;
     }
     auto usable = [&](int j) {
-      return frames[j] != nullptr && world_from_cam[j] &&
-             std::abs(frames[j]->timestamp - frames[k]->timestamp) <=
+      return world_from_cam[j] &&
+             std::abs(frames[j].color_s - frames[k].color_s) <=
                  options.max_neighbor_dt_s;
     };
     int before = -1;
@@ -134,7 +154,7 @@ std::vector<std::optional<Pose3d>> EstimateColorFromDepth(
     }
     const int a = before >= 0 ? before : k;
     const int b = after >= 0 ? after : k;
-    const double dt = frames[b]->timestamp - frames[a]->timestamp;
+    const double dt = frames[b].color_s - frames[a].color_s;
     if (a == b || !(dt > 1e-6)) continue;
     result[k] = ColorFromDepthCamera(
         world_from_cam[a]->Inverse() * *world_from_cam[b], dt, offset);

@@ -87,6 +87,21 @@ std::vector<std::optional<Pose3d>> EstimateColorFromDepth(
     const std::vector<std::optional<Pose3d>>& world_from_cam,
     const DepthTimingOptions& options);
 
+// Colour and depth timestamps of one frame, seconds (FrameInfo::timestamp,
+// FrameInfo::depth_timestamp): all EstimateColorFromDepth needs of a frame.
+struct FrameTimestamps {
+  double color_s = 0.0;
+  double depth_s = 0.0;
+};
+
+// EstimateColorFromDepth above for frames given by their timestamps alone
+// (e.g. the fusion, which holds the final poses but no Frame): the same
+// model and rules, frames[k] usable where world_from_cam[k] is set.
+std::vector<std::optional<Pose3d>> EstimateColorFromDepth(
+    const std::vector<FrameTimestamps>& frames,
+    const std::vector<std::optional<Pose3d>>& world_from_cam,
+    const DepthTimingOptions& options);
+
 // The point the colour-time camera sees at `pixel` (full-resolution
 // undistorted camera `camera`), given the point the depth camera lifted
 // there (point_in_depth_cam) and the surface normal around it in the depth

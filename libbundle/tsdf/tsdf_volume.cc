@@ -360,21 +360,42 @@ Status TsdfVolume::Integrate(const cv::Mat& depth, const cv::Mat& color,
                              const CameraIntrinsics& camera,
                              const Pose3d& world_from_cam,
                              TsdfIntegrationSummary* summary) {
-  return Update(depth, color, camera, world_from_cam, /*deintegrate=*/false,
+  return Update(depth, color, camera, world_from_cam,
+                /*world_from_color_cam=*/nullptr, /*deintegrate=*/false,
                 summary);
+}
+
+Status TsdfVolume::Integrate(const cv::Mat& depth, const cv::Mat& color,
+                             const CameraIntrinsics& camera,
+                             const Pose3d& world_from_depth_cam,
+                             const Pose3d& world_from_color_cam,
+                             TsdfIntegrationSummary* summary) {
+  return Update(depth, color, camera, world_from_depth_cam,
+                &world_from_color_cam, /*deintegrate=*/false, summary);
 }
 
 Status TsdfVolume::Deintegrate(const cv::Mat& depth, const cv::Mat& color,
                                const CameraIntrinsics& camera,
                                const Pose3d& world_from_cam,
                                TsdfIntegrationSummary* summary) {
-  return Update(depth, color, camera, world_from_cam, /*deintegrate=*/true,
+  return Update(depth, color, camera, world_from_cam,
+                /*world_from_color_cam=*/nullptr, /*deintegrate=*/true,
                 summary);
+}
+
+Status TsdfVolume::Deintegrate(const cv::Mat& depth, const cv::Mat& color,
+                               const CameraIntrinsics& camera,
+                               const Pose3d& world_from_depth_cam,
+                               const Pose3d& world_from_color_cam,
+                               TsdfIntegrationSummary* summary) {
+  return Update(depth, color, camera, world_from_depth_cam,
+                &world_from_color_cam, /*deintegrate=*/true, summary);
 }
 
 Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
                           const CameraIntrinsics& camera,
-                          const Pose3d& world_from_cam, bool deintegrate,
+                          const Pose3d& world_from_cam,
+                          const Pose3d* world_from_color_cam, bool deintegrate,
                           TsdfIntegrationSummary* summary) {
   Timer timer;
   const char* what = deintegrate ? "TSDF de-integration" : "TSDF integration";
@@ -420,6 +441,14 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
   const Pose3d cam_from_world = world_from_cam.Inverse();
   const Matrix3d rotation = cam_from_world.RotationMatrix();
   const Vector3d translation = cam_from_world.translation();
+  // The colour camera, when it is not the depth camera: voxels are stepped
+  // through it the same way (same expressions, so equal poses give equal
+  // pixels).
+  const bool separate_color = use_color && world_from_color_cam != nullptr;
+  const Pose3d color_from_world =
+      separate_color ? world_from_color_cam->Inverse() : cam_from_world;
+  const Matrix3d color_rotation = color_from_world.RotationMatrix();
+  const Vector3d color_translation = color_from_world.translation();
   const double voxel_size = options_.voxel_size;
   const float max_weight = static_cast<float>(
       std::min<double>(options_.max_weight, std::numeric_limits<float>::max()));
@@ -448,11 +477,24 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
         const Vector3f step_x = (voxel_size * rotation.col(0)).cast<float>();
         const Vector3f step_y = (voxel_size * rotation.col(1)).cast<float>();
         const Vector3f step_z = (voxel_size * rotation.col(2)).cast<float>();
+        const Vector3f corner_in_color =
+            (color_rotation * (voxel_size * origin.cast<double>()) +
+             color_translation)
+                .cast<float>();
+        const Vector3f color_step_x =
+            (voxel_size * color_rotation.col(0)).cast<float>();
+        const Vector3f color_step_y =
+            (voxel_size * color_rotation.col(1)).cast<float>();
+        const Vector3f color_step_z =
+            (voxel_size * color_rotation.col(2)).cast<float>();
         for (int z = 0; z < kTsdfBlockSize; ++z) {
           for (int y = 0; y < kTsdfBlockSize; ++y) {
             const Vector3f row_in_cam = corner_in_cam +
                                         static_cast<float>(y) * step_y +
                                         static_cast<float>(z) * step_z;
+            const Vector3f color_row = corner_in_color +
+                                       static_cast<float>(y) * color_step_y +
+                                       static_cast<float>(z) * color_step_z;
             for (int x = 0; x < kTsdfBlockSize; ++x) {
               const Vector3f point_in_cam =
                   row_in_cam + static_cast<float>(x) * step_x;
@@ -475,7 +517,28 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
               TsdfVoxel& voxel = block.voxels[TsdfBlock::LinearIndex(x, y, z)];
               Vector3f rgb = voxel.color;
               if (use_color) {
-                const cv::Vec3b& bgr = color.at<cv::Vec3b>(v, u);
+                // The depth pixel, unless the colour camera is separate and
+                // sees the voxel inside its image.
+                int color_row_index = v;
+                int color_col_index = u;
+                if (separate_color) {
+                  const Vector3f point_in_color =
+                      color_row + static_cast<float>(x) * color_step_x;
+                  if (point_in_color.z() > 0.0f) {
+                    const float inv_color_z = 1.0f / point_in_color.z();
+                    const float color_u =
+                        fx * point_in_color.x() * inv_color_z + cx;
+                    const float color_v =
+                        fy * point_in_color.y() * inv_color_z + cy;
+                    if (color_u > -0.5f && color_v > -0.5f && color_u < max_u &&
+                        color_v < max_v) {
+                      color_row_index = static_cast<int>(color_v + 0.5f);
+                      color_col_index = static_cast<int>(color_u + 0.5f);
+                    }
+                  }
+                }
+                const cv::Vec3b& bgr =
+                    color.at<cv::Vec3b>(color_row_index, color_col_index);
                 rgb = Vector3f(bgr[2], bgr[1], bgr[0]);
               }
               const float old_weight = voxel.weight;

@@ -157,11 +157,31 @@ class TsdfVolume {
   Status Integrate(const cv::Mat& depth, const cv::Mat& color,
                    const CameraIntrinsics& camera, const Pose3d& world_from_cam,
                    TsdfIntegrationSummary* summary = nullptr);
+  // The same for a frame whose depth and colour images were taken from
+  // different poses (sensor asynchrony, depth_timing.h; registered images of
+  // one pinhole `camera`): the sdf comes from the depth at
+  // world_from_depth_cam as above; a voxel's colour is the pixel nearest to
+  // its projection into the colour camera at world_from_color_cam, or, where
+  // that falls outside the colour image, the colour at its depth pixel (as
+  // the call above). There is no occlusion test in the colour camera: for
+  // the millimetres of motion between the two images what the cameras see
+  // differs only by that parallax (about a pixel at the edges of near
+  // objects). With both poses equal this is exactly the call above.
+  Status Integrate(const cv::Mat& depth, const cv::Mat& color,
+                   const CameraIntrinsics& camera,
+                   const Pose3d& world_from_depth_cam,
+                   const Pose3d& world_from_color_cam,
+                   TsdfIntegrationSummary* summary = nullptr);
   // Removes a frame fused before with exactly the same arguments (e.g. to
   // re-integrate it at a corrected pose).
   Status Deintegrate(const cv::Mat& depth, const cv::Mat& color,
                      const CameraIntrinsics& camera,
                      const Pose3d& world_from_cam,
+                     TsdfIntegrationSummary* summary = nullptr);
+  Status Deintegrate(const cv::Mat& depth, const cv::Mat& color,
+                     const CameraIntrinsics& camera,
+                     const Pose3d& world_from_depth_cam,
+                     const Pose3d& world_from_color_cam,
                      TsdfIntegrationSummary* summary = nullptr);
 
   // The block with coordinates `block_index`, allocated (empty voxels) if
@@ -204,9 +224,11 @@ class TsdfVolume {
   static Vector3i BlockOfVoxel(const Vector3i& voxel_index);
 
  private:
+  // world_from_color_cam: nullptr = the colour is taken at world_from_cam.
   Status Update(const cv::Mat& depth, const cv::Mat& color,
                 const CameraIntrinsics& camera, const Pose3d& world_from_cam,
-                bool deintegrate, TsdfIntegrationSummary* summary);
+                const Pose3d* world_from_color_cam, bool deintegrate,
+                TsdfIntegrationSummary* summary);
   // Sorted, unique blocks touched by the truncation band of the frame.
   std::vector<Vector3i> BandBlocks(const cv::Mat& depth,
                                    const CameraIntrinsics& camera,

@@ -3,3 +3,5 @@ bundle_add_test(SOURCE bundler_test.cc
   DEPS Bundle::bundling Bundle::synth Bundle::eval TIMEOUT 300)
 bundle_add_test(SOURCE depth_timing_bundling_test.cc
   DEPS Bundle::bundling Bundle::synth Bundle::eval TIMEOUT 300)
+bundle_add_test(SOURCE reconstruction_test.cc
+  DEPS Bundle::bundling Bundle::synth Bundle::eval)

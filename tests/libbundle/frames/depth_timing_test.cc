@@ -85,6 +85,27 @@ TEST(DepthTiming, EstimateUsesNeighboursAndSkipsWhatItCannotDo) {
   EXPECT_FALSE(estimates[2].has_value());
   EXPECT_FALSE(estimates[3].has_value());
   EXPECT_FALSE(estimates[4].has_value());
+  // The same from the timestamps alone (what the fusion has).
+  std::vector<FrameTimestamps> timestamps;
+  for (const Frame& f : frames) {
+    timestamps.push_back({f.timestamp, f.depth_timestamp});
+  }
+  const std::vector<std::optional<Pose3d>> from_timestamps =
+      EstimateColorFromDepth(timestamps, poses, options);
+  ASSERT_EQ(from_timestamps.size(), estimates.size());
+  for (size_t k = 0; k < estimates.size(); ++k) {
+    ASSERT_EQ(from_timestamps[k].has_value(), estimates[k].has_value()) << k;
+    if (estimates[k]) {
+      EXPECT_EQ(from_timestamps[k]->translation(), estimates[k]->translation());
+      EXPECT_EQ(from_timestamps[k]->rotation().coeffs(),
+                estimates[k]->rotation().coeffs());
+    }
+  }
+  // A missing frame counts as a frame without a pose.
+  pointers[1] = nullptr;
+  EXPECT_FALSE(EstimateColorFromDepth(pointers, poses, options)[1]);
+  EXPECT_TRUE(EstimateColorFromDepth(pointers, poses, options)[0]);
+  pointers[1] = &frames[1];
   options.compensate = false;
   for (const auto& e : EstimateColorFromDepth(pointers, poses, options)) {
     EXPECT_FALSE(e.has_value());

@@ -1,7 +1,9 @@
 #include "libbundle/tsdf/tsdf_volume.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
+#include <iostream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -317,6 +319,119 @@ TEST(TsdfVolume, IntegrationIsIdenticalForOneAndTwoThreads) {
                     sizeof(TsdfVoxel) * kTsdfVoxelsPerBlock),
         0);
   }
+}
+
+// Fraction of the observed voxels within half a voxel of the surface whose
+// colour is not the colour of the nearest surface (sphere or wall).
+double WrongColorFraction(const AnalyticScene& scene,
+                          const TsdfVolume& volume) {
+  int64_t num_near = 0;
+  int64_t num_wrong = 0;
+  for (int64_t b = 0; b < volume.num_blocks(); ++b) {
+    const TsdfBlock& block = volume.block(b);
+    for (int z = 0; z < kTsdfBlockSize; ++z) {
+      for (int y = 0; y < kTsdfBlockSize; ++y) {
+        for (int x = 0; x < kTsdfBlockSize; ++x) {
+          const TsdfVoxel& voxel =
+              block.voxels[TsdfBlock::LinearIndex(x, y, z)];
+          const Vector3d point =
+              volume.voxel_size() *
+              (kTsdfBlockSize * block.index + Vector3i(x, y, z)).cast<double>();
+          if (voxel.weight == 0.0f ||
+              scene.DistanceToSurface(point) > 0.5 * volume.voxel_size()) {
+            continue;
+          }
+          const bool on_sphere = std::abs((point - scene.sphere_center).norm() -
+                                          scene.sphere_radius) <
+                                 std::abs(point.z() - scene.wall_z);
+          const Vector3f truth =
+              (on_sphere ? scene.sphere_rgb : scene.wall_rgb).cast<float>();
+          ++num_near;
+          if ((voxel.color - truth).cwiseAbs().maxCoeff() > 1.0f) ++num_wrong;
+        }
+      }
+    }
+  }
+  return num_near > 0 ? static_cast<double>(num_wrong) / num_near : 1.0;
+}
+
+// Depth and colour taken from different poses (depth/colour time offset):
+// the two-pose Integrate looks the colour up in the colour camera.
+TEST(TsdfVolume, ColourComesFromTheColourCamera) {
+  const AnalyticScene scene;
+  const CameraIntrinsics camera = TestCamera();
+  const std::vector<Pose3d> poses = TestPoses(scene);
+  // The colour camera turned 2 degrees about its centre from the depth
+  // camera (about 9 pixels at the image centre): both see the same surfaces,
+  // so looking each voxel up in the colour camera is exact up to rounding.
+  const Pose3d depth_from_color(
+      Eigen::Quaterniond(Eigen::AngleAxisd(
+          2.0 * M_PI / 180.0, Vector3d(0.3, 1.0, 0.0).normalized())),
+      Vector3d::Zero());
+  TsdfVolume single{TsdfOptions()};
+  TsdfVolume two_poses{TsdfOptions()};
+  TsdfVolume same_pose{TsdfOptions()};
+  TsdfVolume reference{TsdfOptions()};
+  for (const Pose3d& world_from_depth_cam : poses) {
+    const Pose3d world_from_color_cam = world_from_depth_cam * depth_from_color;
+    cv::Mat depth, color, unused_depth, depth_time_color;
+    scene.Render(camera, world_from_depth_cam, 3.0, &depth, &depth_time_color);
+    scene.Render(camera, world_from_color_cam, 3.0, &unused_depth, &color);
+    ASSERT_TRUE(
+        single.Integrate(depth, color, camera, world_from_depth_cam).ok());
+    ASSERT_TRUE(two_poses
+                    .Integrate(depth, color, camera, world_from_depth_cam,
+                               world_from_color_cam)
+                    .ok());
+    ASSERT_TRUE(same_pose
+                    .Integrate(depth, depth_time_color, camera,
+                               world_from_depth_cam, world_from_depth_cam)
+                    .ok());
+    ASSERT_TRUE(
+        reference
+            .Integrate(depth, depth_time_color, camera, world_from_depth_cam)
+            .ok());
+  }
+  // The geometry is the depth's either way.
+  ASSERT_EQ(single.num_blocks(), two_poses.num_blocks());
+  for (int64_t b = 0; b < single.num_blocks(); ++b) {
+    for (int i = 0; i < kTsdfVoxelsPerBlock; ++i) {
+      ASSERT_EQ(single.block(b).voxels[i].sdf,
+                two_poses.block(b).voxels[i].sdf);
+      ASSERT_EQ(single.block(b).voxels[i].weight,
+                two_poses.block(b).voxels[i].weight);
+    }
+  }
+  const double wrong_single = WrongColorFraction(scene, single);
+  const double wrong_two_poses = WrongColorFraction(scene, two_poses);
+  const double wrong_reference = WrongColorFraction(scene, reference);
+  std::cout << "voxels near the surface with a wrong colour: colour image at "
+               "the depth pose "
+            << 100.0 * wrong_single << " %, at its own pose "
+            << 100.0 * wrong_two_poses << " %, both images at one pose "
+            << 100.0 * wrong_reference << " %\n";
+  EXPECT_GT(wrong_single, 0.01);
+  EXPECT_LT(wrong_two_poses, 0.5 * wrong_single);
+  EXPECT_LT(wrong_two_poses, wrong_reference + 0.01);
+  // Equal poses: bit for bit the one-pose call.
+  ASSERT_EQ(same_pose.num_blocks(), reference.num_blocks());
+  for (int64_t b = 0; b < reference.num_blocks(); ++b) {
+    ASSERT_EQ(std::memcmp(same_pose.block(b).voxels.data(),
+                          reference.block(b).voxels.data(),
+                          sizeof(TsdfVoxel) * kTsdfVoxelsPerBlock),
+              0);
+  }
+  // De-integration with the same two poses removes the frame again.
+  const Pose3d world_from_color_cam = poses[0] * depth_from_color;
+  cv::Mat depth, color, unused_depth, unused_color;
+  scene.Render(camera, poses[0], 3.0, &depth, &unused_color);
+  scene.Render(camera, world_from_color_cam, 3.0, &unused_depth, &color);
+  ASSERT_TRUE(
+      two_poses
+          .Deintegrate(depth, color, camera, poses[0], world_from_color_cam)
+          .ok());
+  EXPECT_EQ(two_poses.Stats().num_integrated_frames,
+            static_cast<int64_t>(poses.size()) - 1);
 }
 
 }  // namespace
