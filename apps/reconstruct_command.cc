@@ -219,6 +219,7 @@ Status RunReconstruct(const ReconstructArgs& args) {
                                       result.frames, 3, args.threads);
     fusion["integrated_frames"] = fused.num_integrated;
     fusion["skipped_invalid"] = fused.num_skipped_invalid;
+    fusion["depth_time_compensated"] = fused.num_depth_time_compensated;
     fusion["failures"] = fused.failures;
     fusion["blocks"] = fused.stats.num_blocks;
     fusion["bytes"] = fused.stats.bytes;

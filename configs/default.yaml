@@ -23,7 +23,7 @@ frames:
     intensity_blur_sigma: 2.0     # full-res pixels, blur before downsampling
     max_normal_depth_jump: 0.1    # m per m of depth; larger = discontinuity
   depth_timing:            # DepthTimingOptions: depth taken apart from colour (TUM fr1: 8-17 ms)
-    compensate: true       # move keypoints' depth and the dense cache to the colour time (bundler: chunk poses)
+    compensate: true       # move keypoints' depth and the dense cache to the colour time (bundler: chunk poses); fusion: each depth at its own time (final poses)
     max_offset_s: 0.05     # s; larger depth/colour offsets are left alone
     min_offset_s: 0.0005   # s; smaller ones are not worth it
     max_neighbor_dt_s: 0.25  # s; motion only from neighbour poses this close in time
