@@ -40,8 +40,10 @@ namespace bundle {
 struct Frame;  // frame.h (which holds these options in FrameOptions)
 
 // Config section frames.depth_timing (FrameOptions::depth_timing). Applied
-// by whoever knows the camera motion: the bundler (chunk poses) and
-// `bundlekit match` (neighbour-frame estimate); PreprocessFrame ignores it.
+// by whoever knows the camera motion: the bundler (chunk poses),
+// `bundlekit match` (neighbour-frame estimate) and the fusion (final poses:
+// each depth image integrated at its own time, reconstruction.h);
+// PreprocessFrame ignores it.
 struct DepthTimingOptions {
   // Move each frame's depth (lifted keypoints, dense cache) to the time of
   // its colour image with the estimated camera motion.
