@@ -11,6 +11,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "libbundle/geometry/alignment.h"
+#include "libbundle/geometry/epipolar.h"
 #include "libbundle/util/validation.h"
 
 namespace bundle {
@@ -317,6 +318,27 @@ DenseVerification VerifyDense(const DenseFrame& source,
   return out;
 }
 
+double MedianSampsonDistance(const Frame& frame_i, const Frame& frame_j,
+                             const std::vector<Correspondence>& correspondences,
+                             const Pose3d& cam_i_from_cam_j) {
+  const Eigen::Matrix3d fundamental =
+      FundamentalMatrix(frame_i.camera, cam_i_from_cam_j);
+  std::vector<double> distances;
+  distances.reserve(correspondences.size());
+  for (const Correspondence& c : correspondences) {
+    distances.push_back(SampsonDistance(
+        fundamental, frame_i.keypoints[c.keypoint_i].pixel.cast<double>(),
+        frame_j.keypoints[c.keypoint_j].pixel.cast<double>()));
+    if (std::isnan(distances.back())) {
+      return std::numeric_limits<double>::quiet_NaN();
+    }
+  }
+  if (distances.empty()) return std::numeric_limits<double>::quiet_NaN();
+  auto middle = distances.begin() + distances.size() / 2;
+  std::nth_element(distances.begin(), middle, distances.end());
+  return *middle;
+}
+
 PairCorrespondences FilterMatches(const Frame& frame_i, const Frame& frame_j,
                                   const std::vector<FeatureMatch>& raw_matches,
                                   const FilterOptions& options) {
@@ -463,6 +485,8 @@ PairCorrespondences FilterMatches(const Frame& frame_i, const Frame& frame_j,
   }
   result.counts.dense_verify = result.counts.surface_area;
 
+  result.epipolar_error = MedianSampsonDistance(
+      frame_i, frame_j, result.correspondences, result.cam_i_from_cam_j);
   result.accepted = true;
   result.stage = FilterStage::kAccepted;
   for (const int k : kept) result.raw_accepted[k] = true;

@@ -25,6 +25,7 @@
 #define LIBBUNDLE_CORRESPONDENCES_CORRESPONDENCE_FILTER_H_
 
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -148,6 +149,10 @@ struct PairCorrespondences {
   // Worse of the two directions: valid fraction, RMS distance and free-space
   // fraction each from the direction where it is worse.
   DenseVerification dense;
+  // Median Sampson distance of the accepted set under cam_i_from_cam_j,
+  // pixels (MedianSampsonDistance; NaN when rejected or undefined): how well
+  // the pose, fitted to depth, explains the keypoints' pixels alone.
+  double epipolar_error = std::numeric_limits<double>::quiet_NaN();
 };
 
 // Robust rigid fit: cam_i_from_cam_j with points_i ~ T * points_j. Returns
@@ -173,6 +178,15 @@ DenseVerification VerifyDense(const DenseFrame& source,
                               const DenseFrame& target,
                               const Pose3d& target_from_source,
                               const FilterOptions& options);
+
+// Median over `correspondences` of the Sampson distance of their keypoints'
+// pixels under cam_i_from_cam_j (libbundle/geometry/epipolar.h), pixels of
+// frame_i.camera (both frames from the same camera). A depth-free check of
+// a relative pose: a Kabsch estimate and a reference pose can be compared on
+// the images. NaN for an empty set or a pose without translation.
+double MedianSampsonDistance(const Frame& frame_i, const Frame& frame_j,
+                             const std::vector<Correspondence>& correspondences,
+                             const Pose3d& cam_i_from_cam_j);
 
 // Runs all stages on raw matches of frame_i (queries) against frame_j.
 PairCorrespondences FilterMatches(const Frame& frame_i, const Frame& frame_j,

@@ -114,12 +114,20 @@ TEST_F(SyntheticFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
       if ((gt * c.point_in_cam_j - c.point_in_cam_i).norm() < 0.03) ++within;
     }
     const Pose3d error = gt.Inverse() * pair.cam_i_from_cam_j;
+    const double epipolar_gt =
+        MedianSampsonDistance(fi, fj, pair.correspondences, gt);
     std::cout << "pair " << pair.frame_i << "-" << pair.frame_j << ": "
               << pair.correspondences.size() << " of " << pair.counts.raw
               << " accepted, " << within << " within 3 cm; Kabsch vs GT "
               << 100.0 * error.translation().norm() << " cm, "
-              << RotationAngle(error) * 180.0 / M_PI << " deg\n";
+              << RotationAngle(error) * 180.0 / M_PI << " deg; epipolar median "
+              << pair.epipolar_error << " px (Kabsch) vs " << epipolar_gt
+              << " px (GT)\n";
     EXPECT_GE(within, 0.99 * pair.correspondences.size());
+    // With an exact reference both poses explain the pixels to their
+    // detection noise.
+    EXPECT_LT(pair.epipolar_error, 0.8);
+    EXPECT_LT(epipolar_gt, 0.8);
     EXPECT_LT(error.translation().norm(), 0.02);
     EXPECT_LT(RotationAngle(error), M_PI / 180.0);
   }

@@ -134,22 +134,29 @@ PairCheck CheckPair(const Frame& fi, const Frame& fj,
 // under the GT relative pose, Kabsch within 2 cm / 1 degree), on the frames
 // as MakeFrame gives them and on the same frames with their depth moved to
 // the colour time (CompensateDepthTimeFromNeighbor: motion from the next
-// frame, no ground truth). Measured last session on the raw frames (scratch
-// diagnostic, 24 pairs from 6 starts):
+// frame, no ground truth). What limits them on this sequence (measured with
+// scratch diagnostics over these 16 pairs):
 //   - depth and colour are not simultaneous: each depth image is 8-17 ms
 //     from its colour image, before or after, and the camera moves ~0.35 m/s
 //     along its axis, so a keypoint's depth is ~5 mm off in z; pairs whose
-//     two offsets have opposite signs (0-10: -15 / +15 ms) see ~1 cm. The
-//     raw frames meet the criteria on 10 of the 16 pairs;
-//   - no GT time shift explains it: shifting the GT by -40..+40 ms, pairs
-//     from frame 0 are best at 0 ms, pairs from 150 at -40 ms (150-180: 46%
-//     -> 86% within 3 cm), i.e. no one offset;
-//   - no depth scale explains it: the scale fitted per pair ranges 0.65-1.55
-//     (pooled 1.029); TUM's fr1 factor 1.035 improves 0-x pairs slightly and
-//     worsens 150-x pairs.
+//     two offsets have opposite signs (0-10: -15 / +15 ms) see ~1 cm. That
+//     is what the compensation removes;
+//   - the reference itself: on the six pairs that miss the criteria the
+//     motion-capture pose explains the images worse than the Kabsch pose
+//     does. The median Sampson (epipolar) distance of the accepted keypoints'
+//     pixels, which uses no depth, is 0.13-0.63 px under the Kabsch pose on
+//     every pair but 0.6-3.1 px under the GT (0-10: 0.20 vs 3.09 px; 150-160:
+//     0.27 vs 2.10; 150-180: 0.63 vs 2.49). Dense geometric ICP started at
+//     the GT converges 0.7-0.9 cm from the Kabsch pose and 2.0-2.8 cm from
+//     the GT on 100-130, 150-160 and 150-180;
+//   - neither a GT time shift (-60..+60 ms: each pair prefers another), a
+//     depth scale (0.97, 1.035: fewer pairs pass), the ROS default intrinsics
+//     nor depth taken as on the undistorted grid explains the rest.
 // The compensated frames must meet the criteria on every pair of `strict`;
-// the others carry measured bounds with a margin. The exact criteria are
-// also checked on the synthetic sequence (synthetic_front_end_test).
+// the others carry measured bounds with a margin, and on them the Kabsch
+// pose must fit the pixels better than the GT. The exact criteria are also
+// checked on the synthetic sequence (synthetic_front_end_test), whose
+// reference is exact.
 TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
   StatusOr<std::vector<PairCorrespondences>> raw_results =
       MatchFramePairs(*frames_, TestPairs(), options_, 2);
@@ -190,6 +197,9 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
                   (*frames_)[Slot(pair.frame_j)], raw_pair);
     const PairCheck check = CheckPair(fi, fj, pair);
     const Pose3d gt = fi.world_from_cam_gt->Inverse() * *fj.world_from_cam_gt;
+    // Depth-free referee: how well each pose explains the keypoints' pixels.
+    const double epipolar_gt =
+        MedianSampsonDistance(fi, fj, pair.correspondences, gt);
     const DenseVerification dense_gt =
         VerifyDense(fj.dense, fi.dense, gt, tight);
     const DenseVerification dense_est =
@@ -202,18 +212,22 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
               << 100.0 * before.t_error << " / " << 100.0 * check.t_error
               << " cm, " << before.r_error_deg << " / " << check.r_error_deg
               << " deg; dense consistent " << dense_est.valid_fraction
-              << " (Kabsch) vs " << dense_gt.valid_fraction << " (GT)\n";
+              << " (Kabsch) vs " << dense_gt.valid_fraction
+              << " (GT); epipolar median " << pair.epipolar_error
+              << " px (Kabsch) vs " << epipolar_gt << " px (GT)\n";
+    EXPECT_LT(pair.epipolar_error, 0.8);
     EXPECT_GE(dense_est.valid_fraction, 0.98 * dense_gt.valid_fraction);
     if (strict.count({pair.frame_i, pair.frame_j}) > 0) {
       EXPECT_GE(check.fraction_within, 0.99);
       EXPECT_LT(check.t_error, 0.02);
       EXPECT_LT(check.r_error_deg, 1.0);
     } else {
-      // Compensated (raw) worst: 150-180 70.2% (46.0%) within 3 cm,
-      // 250-280 2.95 cm (3.77 cm) and 2.30 degrees (2.65).
+      // Compensated worst: 150-180 70.2% within 3 cm, 250-280 3.24 cm and
+      // 2.14 degrees.
       EXPECT_GE(check.fraction_within, 0.65);
       EXPECT_LT(check.t_error, 0.035);
       EXPECT_LT(check.r_error_deg, 2.6);
+      EXPECT_LT(pair.epipolar_error, epipolar_gt);
     }
     num_strict += check.Strict();
     num_strict_raw += before.Strict();
@@ -231,8 +245,8 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
             << " (compensated) of " << results->size()
             << " pairs meet the issue's criteria\n";
   EXPECT_GE(num_strict, static_cast<int>(strict.size()));
-  // Compensation helps on the whole: mean fraction within 3 cm 92.2 ->
-  // 95.8 %, mean Kabsch error 1.51 -> 1.23 cm (measured).
+  // Compensation helps on the whole: mean fraction within 3 cm 93.7 ->
+  // 97.1 %, mean Kabsch error 1.54 -> 1.25 cm (measured).
   std::cout << "mean within 3 cm " << 100.0 * sum_within_raw / results->size()
             << " -> " << 100.0 * sum_within / results->size()
             << " %, mean Kabsch error "
