@@ -11,11 +11,18 @@
 //                        3-D point (metres, that frame's camera) in each
 //                        frame, descriptor distance;
 //   pair.json            counts after each stage, verdict and reason, the
-//                        Kabsch cam_i_from_cam_j, filter statistics, and the
-//                        error against ground truth when the sequence has it;
+//                        Kabsch cam_i_from_cam_j, filter statistics, the
+//                        median epipolar (Sampson) distance of the accepted
+//                        keypoints' pixels under it, whether each frame's
+//                        depth was moved to its colour time, and the error
+//                        against ground truth when the sequence has it;
 //   matches.png          the two undistorted images side by side, accepted
 //                        matches green, rejected red.
 // DIR/summary.csv has one line per pair. Every file is written atomically.
+//
+// As in the bundler, each frame's depth is first moved to its colour time
+// (frames.depth_timing; the motion comes from the next frame of the sequence,
+// or the previous one for the last frame: CompensateDepthTimeFromNeighbor).
 #include <algorithm>
 #include <iomanip>
 #include <iostream>
@@ -145,8 +152,16 @@ nlohmann::json PoseJson(const Pose3d& pose) {
           {"matrix", matrix}};
 }
 
+// A frame's depth/colour time offset and whether its depth was moved to the
+// colour time.
+struct DepthTime {
+  double offset_s = 0.0;  // depth minus colour timestamp, seconds
+  bool moved = false;
+};
+
 nlohmann::json PairJson(const PairCorrespondences& pair, const Frame& fi,
-                        const Frame& fj) {
+                        const Frame& fj, const DepthTime& time_i,
+                        const DepthTime& time_j) {
   nlohmann::json j;
   j["frame_i"] = pair.frame_i;
   j["frame_j"] = pair.frame_j;
@@ -155,6 +170,8 @@ nlohmann::json PairJson(const PairCorrespondences& pair, const Frame& fi,
   j["accepted"] = pair.accepted;
   j["stage"] = FilterStageName(pair.stage);
   j["reason"] = pair.reason;
+  j["depth_offset_s"] = {time_i.offset_s, time_j.offset_s};
+  j["depth_moved_to_color_time"] = {time_i.moved, time_j.moved};
   j["counts"] = {{"raw", pair.counts.raw},
                  {"kabsch", pair.counts.kabsch},
                  {"degenerate", pair.counts.degenerate},
@@ -171,6 +188,8 @@ nlohmann::json PairJson(const PairCorrespondences& pair, const Frame& fi,
                   {"valid_fraction", pair.dense.valid_fraction},
                   {"rms_distance_m", pair.dense.rms_distance}};
   }
+  // NaN (rejected, or no translation) is written as null.
+  j["epipolar_median_px"] = pair.epipolar_error;
   if (fi.world_from_cam_gt && fj.world_from_cam_gt) {
     const Pose3d gt = fi.world_from_cam_gt->Inverse() * *fj.world_from_cam_gt;
     nlohmann::json g;
@@ -185,6 +204,10 @@ nlohmann::json PairJson(const PairCorrespondences& pair, const Frame& fi,
       if ((gt * c.point_in_cam_j - c.point_in_cam_i).norm() < 0.03) ++within;
     }
     g["accepted_within_3cm"] = within;
+    // The same depth-free figure under the reference pose: where the Kabsch
+    // pose and the ground truth disagree, the pixels say which fits better.
+    g["epipolar_median_px"] =
+        MedianSampsonDistance(fi, fj, pair.correspondences, gt);
     j["ground_truth"] = g;
   }
   return j;
@@ -264,16 +287,28 @@ Status RunMatch(const MatchArgs& args) {
       ParsePairs(args.pairs, reader.NumFrames());
   if (!pairs.ok()) return pairs.status();
 
-  // Each frame the pairs need, processed once (in parallel).
+  // Each frame the pairs need, and the neighbour that gives its motion over
+  // the depth/colour offset, processed once (in parallel).
   std::set<int> needed;
   for (const FramePair& p : *pairs) {
     needed.insert(p.first);
     needed.insert(p.second);
   }
-  const std::vector<int> ids(needed.begin(), needed.end());
+  const int num_frames = reader.NumFrames();
+  auto neighbor_of = [num_frames](int id) {
+    return id + 1 < num_frames ? id + 1 : id - 1;
+  };
+  const bool compensate = options.frames.depth_timing.compensate;
+  std::set<int> to_read = needed;
+  if (compensate) {
+    for (const int id : needed) {
+      if (neighbor_of(id) >= 0) to_read.insert(neighbor_of(id));
+    }
+  }
+  const std::vector<int> ids(to_read.begin(), to_read.end());
   std::map<int, int> slot_of;
   for (size_t k = 0; k < ids.size(); ++k) slot_of[ids[k]] = k;
-  std::vector<Frame> frames(ids.size());
+  std::vector<Frame> raw(ids.size());
   std::vector<Status> statuses(ids.size());
   Progress progress("match: frames", static_cast<int64_t>(ids.size()));
   // Batches, so the progress line (not thread-safe) advances from here.
@@ -293,12 +328,31 @@ Status RunMatch(const MatchArgs& args) {
       if (!frame.ok()) {
         statuses[k] = frame.status();
       } else {
-        frames[k] = std::move(frame).value();
+        raw[k] = std::move(frame).value();
       }
     });
     progress.Advance(end - begin);
   }
   progress.Finish();
+  for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
+  // Depth moved to the colour time (the raw neighbour gives the motion).
+  std::vector<Frame> frames = raw;
+  std::vector<DepthTime> times(ids.size());
+  ParallelFor(0, static_cast<int64_t>(ids.size()), args.threads,
+              [&](int64_t k) {
+                times[k].offset_s = raw[k].depth_timestamp - raw[k].timestamp;
+                const int neighbor = neighbor_of(ids[k]);
+                if (!compensate || needed.count(ids[k]) == 0 || neighbor < 0) {
+                  return;
+                }
+                StatusOr<bool> moved = CompensateDepthTimeFromNeighbor(
+                    raw[slot_of.at(neighbor)], options, &frames[k]);
+                if (!moved.ok()) {
+                  statuses[k] = moved.status();
+                } else {
+                  times[k].moved = *moved;
+                }
+              });
   for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
 
   std::vector<FramePair> slot_pairs;
@@ -325,8 +379,12 @@ Status RunMatch(const MatchArgs& args) {
     BUNDLE_RETURN_IF_ERROR(
         WriteFileAtomically(JoinPath(dir, "correspondences.csv"),
                             CorrespondencesCsv(pair, fi, fj)));
-    BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(
-        JoinPath(dir, "pair.json"), PairJson(pair, fi, fj).dump(2) + "\n"));
+    BUNDLE_RETURN_IF_ERROR(
+        WriteFileAtomically(JoinPath(dir, "pair.json"),
+                            PairJson(pair, fi, fj, times[slot_pairs[k].first],
+                                     times[slot_pairs[k].second])
+                                    .dump(2) +
+                                "\n"));
     StatusOr<cv::Mat> image_i =
         DisplayImage(reader, pair.frame_i, options.frames);
     if (!image_i.ok()) return image_i.status();

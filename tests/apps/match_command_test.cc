@@ -3,6 +3,7 @@
 #include <sys/wait.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <sstream>
@@ -58,7 +59,18 @@ TEST(MatchCommand, WritesEveryOutputOfAPair) {
   EXPECT_EQ(pair["counts"]["dense_verify"].get<int>(), csv_lines - 1);
   EXPECT_LE(pair["counts"]["raw"].get<int>(), 128);
   EXPECT_EQ(pair["cam_i_from_cam_j"]["t"].size(), 3u);
-  EXPECT_TRUE(pair.contains("ground_truth"));
+  ASSERT_TRUE(pair.contains("ground_truth"));
+  // Both frames' depth was moved to the colour time (TUM depth is 8-17 ms
+  // off), with the motion to their next frames.
+  EXPECT_EQ(pair["depth_moved_to_color_time"],
+            nlohmann::json::array({true, true}));
+  EXPECT_GT(std::abs(pair["depth_offset_s"][0].get<double>()), 0.005);
+  // Depth-free check of the Kabsch pose: its keypoints lie within a pixel
+  // of their epipolar lines (measured 0.2 px), closer than under the motion
+  // capture's pose (3.1 px on this pair).
+  const double epipolar = pair["epipolar_median_px"].get<double>();
+  EXPECT_LT(epipolar, 1.0);
+  EXPECT_LT(epipolar, pair["ground_truth"]["epipolar_median_px"].get<double>());
   const bundle::StatusOr<std::string> png =
       bundle::ReadFileToString(pair_dir + "/matches.png");
   ASSERT_TRUE(png.ok());
