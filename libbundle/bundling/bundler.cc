@@ -50,8 +50,9 @@ using PairKey = std::pair<int, int>;
 
 // Solves with one GN step per schedule entry (weights of step k from the
 // schedules), or in one call when there is no schedule. dense = false drops
-// the dense terms.
-void SolveLevel(const LevelOptions& level, const SolverOptions& solver_in,
+// the dense terms. Stops after the first solve whose solution is not usable
+// (SolverSummary::IsSolutionUsable) and returns false then.
+bool SolveLevel(const LevelOptions& level, const SolverOptions& solver_in,
                 bool dense, int num_threads, BundleProblem* problem,
                 std::vector<SolverSummary>* solves) {
   SolverOptions solver = solver_in;
@@ -67,7 +68,7 @@ void SolveLevel(const LevelOptions& level, const SolverOptions& solver_in,
     problem->terms() = terms;
     NllsProblem nlls = problem->BuildNllsProblem();
     solves->push_back(Solve(solver, &nlls));
-    return;
+    return solves->back().IsSolutionUsable();
   }
   const int steps = solver.max_iterations;
   solver.max_iterations = 1;
@@ -83,7 +84,9 @@ void SolveLevel(const LevelOptions& level, const SolverOptions& solver_in,
     problem->terms() = terms;
     NllsProblem nlls = problem->BuildNllsProblem();
     solves->push_back(Solve(solver, &nlls));
+    if (!solves->back().IsSolutionUsable()) return false;
   }
+  return true;
 }
 
 // Removes every sparse correspondence and dense pair of `pair`.
@@ -106,14 +109,20 @@ void RemovePair(const PairKey& pair, BundleProblem* problem) {
 
 // Solve, then repeatedly drop the worst pair above level.max_residual and
 // solve again. Returns the removed pairs; *max_residual is the final worst.
+// A solve without a usable solution ends it with *usable = false: residuals
+// at poses the solver did not produce are no evidence against a pair.
 std::vector<PairKey> SolveWithOutlierRemoval(const LevelOptions& level,
                                              bool dense, int num_threads,
                                              BundleProblem* problem,
                                              std::vector<SolverSummary>* solves,
-                                             double* max_residual) {
+                                             double* max_residual,
+                                             bool* usable) {
   std::vector<PairKey> removed;
+  *usable = true;
   for (int round = 0;; ++round) {
-    SolveLevel(level, level.solver, dense, num_threads, problem, solves);
+    if (!SolveLevel(level, level.solver, dense, num_threads, problem, solves)) {
+      *usable = false;
+    }
     const auto residuals = MaxPairResiduals(*problem);
     PairKey worst_pair{-1, -1};
     double worst = 0.0;
@@ -124,13 +133,23 @@ std::vector<PairKey> SolveWithOutlierRemoval(const LevelOptions& level,
       }
     }
     *max_residual = worst;
-    if (worst <= level.max_residual || round >= level.max_outlier_rounds) {
+    if (!*usable || worst <= level.max_residual ||
+        round >= level.max_outlier_rounds) {
       break;
     }
     RemovePair(worst_pair, problem);
     removed.push_back(worst_pair);
   }
   return removed;
+}
+
+// Why the last of `solves` gave no usable solution, e.g. "solve 2
+// (gauss_newton/pcg) FAILURE: initial cost or gradient is not finite"
+// (solves counted from 1 over the level).
+std::string LastSolveFailure(const std::vector<SolverSummary>& solves) {
+  const SolverSummary& failed = solves.back();
+  return "solve " + std::to_string(solves.size()) + " (" + failed.solver +
+         ") " + TerminationTypeName(failed.termination) + ": " + failed.message;
 }
 
 // Poses reachable from pose 0 through pairs with sparse correspondences.
@@ -649,6 +668,9 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
     // --- local solve
     std::vector<std::optional<Pose3d>> solved = chained;
     std::set<PairKey> removed_local;
+    // Why the chunk keeps its chained Kabsch poses instead of optimised ones
+    // (the local solve failed or there was nothing to solve); empty: solved.
+    std::string not_optimised;
     if (anchor >= 0) {
       std::vector<int> to_problem(n, -1), from_problem;
       std::vector<Pose3d> initial;
@@ -688,20 +710,39 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
         if (options.local.dense) problem.dense_pairs().push_back({pi, pj});
       }
       if (problem.NumPoses() > 1) {
+        bool usable = true;
         const std::vector<PairKey> removed = SolveWithOutlierRemoval(
             options.local, options.local.dense, threads, &problem,
-            &summary.solves, &summary.max_residual);
+            &summary.solves, &summary.max_residual, &usable);
         for (const PairKey& r : removed) {
           removed_local.insert({from_problem[r.first], from_problem[r.second]});
         }
         summary.correspondences.num_removed_by_residual +=
             static_cast<int>(removed.size());
+        if (!usable) {
+          not_optimised = "local " + LastSolveFailure(summary.solves) +
+                          "; using the chained Kabsch poses";
+          // The residuals of the poses the chunk keeps.
+          for (size_t q = 0; q < from_problem.size(); ++q) {
+            problem.SetPose(static_cast<int>(q), *chained[from_problem[q]]);
+          }
+          summary.max_residual = 0.0;
+          for (const auto& [pair, r] : MaxPairResiduals(problem)) {
+            summary.max_residual = std::max(summary.max_residual, r);
+          }
+        }
+      } else {
+        not_optimised = "no local solve: frame " +
+                        std::to_string(start + anchor) +
+                        " is the only frame of the chunk placed";
       }
       const std::vector<bool> connected = Connected(problem);
       for (size_t q = 0; q < from_problem.size(); ++q) {
         const int k = from_problem[q];
         if (connected[q]) {
-          solved[k] = problem.pose(static_cast<int>(q));
+          if (not_optimised.empty()) {
+            solved[k] = problem.pose(static_cast<int>(q));
+          }
         } else {
           solved[k].reset();
           chained[k].reset();
@@ -768,8 +809,17 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
     std::vector<std::string> solved_reasons(n), chained_reasons(n);
     const std::vector<int> solved_failed = failures(solved, &solved_reasons);
     std::vector<std::optional<Pose3d>> final_poses = solved;
-    summary.solution = "optimised";
-    if (!solved_failed.empty()) {
+    summary.solution = not_optimised.empty() ? "optimised" : "kabsch";
+    summary.message = not_optimised;
+    if (!solved_failed.empty() && !not_optimised.empty()) {
+      // `solved` are the chained poses already.
+      summary.message += "; " + std::to_string(solved_failed.size()) +
+                         " frame(s) failed chunk verification";
+      for (int k : solved_failed) {
+        final_poses[k].reset();
+        why[k] = solved_reasons[k];
+      }
+    } else if (!solved_failed.empty()) {
       const std::vector<int> chained_failed =
           failures(chained, &chained_reasons);
       if (chained_failed.size() < solved_failed.size()) {
@@ -792,7 +842,12 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
       }
     }
     if (anchor >= 0 && !final_poses[anchor]) anchor = -1;
-    if (anchor < 0) summary.solution = "failed";
+    if (anchor < 0) {
+      summary.solution = "failed";
+      if (summary.message.empty()) {
+        summary.message = "no frame of the chunk could be placed";
+      }
+    }
     state.anchor = anchor;
     state.anchor_from_cam = final_poses;
     for (int k = 0; k < n; ++k) {
@@ -997,11 +1052,17 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   if (global.NumPoses() > 0) {
     std::vector<PairKey> removed;
     if (global.NumPoses() > 1) {
+      bool usable = true;
       removed = SolveWithOutlierRemoval(options.global, false, threads, &global,
                                         &result.global.solves,
-                                        &result.global.max_residual);
+                                        &result.global.max_residual, &usable);
       result.global.correspondences.num_removed_by_residual =
           static_cast<int>(removed.size());
+      if (!usable) {
+        result.global.message =
+            "global " + LastSolveFailure(result.global.solves) +
+            "; the keyframes keep the poses of its last accepted step";
+      }
     }
     const std::vector<bool> connected = Connected(global);
     // Disconnected keyframes leave the problem.
@@ -1028,8 +1089,13 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
           global.dense_pairs().push_back({p.first, p.second});
         }
       }
-      SolveLevel(options.global, options.global.solver, true, threads, &global,
-                 &result.global.solves);
+      if (!SolveLevel(options.global, options.global.solver, true, threads,
+                      &global, &result.global.solves) &&
+          result.global.message.empty()) {
+        result.global.message =
+            "global dense " + LastSolveFailure(result.global.solves) +
+            "; the keyframes keep the poses of its last accepted step";
+      }
       double worst = 0.0;
       for (const auto& [pair, r] : MaxPairResiduals(global)) {
         worst = std::max(worst, r);

@@ -15,7 +15,10 @@
 //     image's (frames/depth_timing.h); the chunk is solved (sparse + dense
 //     depth, weight schedule per GN step); after each solve the pair with the
 //     largest max residual above local.max_residual loses its
-//     correspondences and the solve repeats. The optimised chunk is verified
+//     correspondences and the solve repeats; a solve without a usable
+//     solution (SolverSummary::IsSolutionUsable: non-finite cost, linear
+//     solver failure) ends it and the chunk keeps the chained Kabsch poses
+//     (solution "kabsch"). The optimised chunk is verified
 //     (dense check of every frame against its nearest valid earlier frame,
 //     ICP from the optimised relative pose with bundling.icp_verify,
 //     connectivity); when it fails the Kabsch-chained solution is tried, and
@@ -30,7 +33,8 @@
 //     the current chunk's last frame) or, when that frame is invalid, the best
 //     global match. The global solve over the keyframes is sparse, then the
 //     worst pair above global.max_residual loses its correspondences and it
-//     repeats until none is; a final solve adds dense terms between matched
+//     repeats until none is (or until a solve fails: LevelSummary::message
+//     says which); a final solve adds dense terms between matched
 //     keyframes.
 //  4. Every frame's pose = its keyframe's global pose x its chunk-local pose.
 //  5. Refinement over all frames: every accepted sparse correspondence (local
@@ -81,10 +85,14 @@ struct ChunkSummary {
   int num_valid_frames = 0;  // frames with a local pose
   int num_keyframe_features = 0;
   CorrespondenceStats correspondences;
-  // "optimised", "kabsch" (fell back to the chained Kabsch poses) or
-  // "failed" (no valid frame).
+  // "optimised" (the local solve's poses), "kabsch" (the chained Kabsch
+  // poses: the local solve gave no usable solution, see `solves`, or had
+  // nothing to solve with one frame placed, or the optimised poses failed
+  // chunk verification for more frames) or "failed" (no valid frame).
   std::string solution;
-  std::string message;  // why frames were dropped or the fallback taken
+  // Why frames were dropped or the fallback taken (for a failed local solve
+  // the solve's number, solver, termination and message).
+  std::string message;
   // Frames placed by the ICP fallback (no keypoint match).
   int num_icp_fallback = 0;
   std::vector<SolverSummary> solves;
@@ -99,6 +107,8 @@ struct LevelSummary {
   int num_dense_pairs = 0;
   double max_residual = 0.0;  // metres, final
   bool applied = true;        // refinement: false when rejected
+  // Refinement: the largest pose change or why it was rejected; global: which
+  // solve failed, empty when none did.
   std::string message;
 };
 

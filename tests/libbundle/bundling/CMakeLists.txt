@@ -5,3 +5,5 @@ bundle_add_test(SOURCE depth_timing_bundling_test.cc
   DEPS Bundle::bundling Bundle::synth Bundle::eval TIMEOUT 300)
 bundle_add_test(SOURCE reconstruction_test.cc
   DEPS Bundle::bundling Bundle::synth Bundle::eval)
+bundle_add_test(SOURCE chunk_solution_test.cc
+  DEPS Bundle::bundling Bundle::synth Bundle::eval TIMEOUT 300)
