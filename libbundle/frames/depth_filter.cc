@@ -98,7 +98,7 @@ void PadRow(const float* __restrict in, int width, int border, float sentinel,
   for (int u = 0; u < width; ++u) {
     const float d = in[u];
     // IsValidDepth without the branch: vectorises.
-    out[border + u] = (d > 0.0f) & (d < 1e30f) ? d : sentinel;
+    out[border + u] = ((d > 0.0f) & (d < 1e30f)) ? d : sentinel;
   }
   for (int u = border + width; u < width + 2 * border; ++u) out[u] = sentinel;
 }
