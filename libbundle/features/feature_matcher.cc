@@ -6,6 +6,7 @@
 #include <memory>
 #include <sstream>
 #include <tuple>
+#include <utility>
 
 #include <Eigen/Core>
 #include <flann/flann.hpp>
@@ -94,7 +95,14 @@ void BruteForceTwoNearest(const cv::Mat& data, const cv::Mat& queries,
                                         data.ptr<float>(c), dim),
                         c};
       }
-      std::sort(exact, exact + num);
+      // Insertion sort of the <= 3 candidates, the order std::sort gives
+      // (std::sort's inlined 16-element insertion pass made GCC 12 warn
+      // -Warray-bounds on this 3-element array).
+      for (int a = 1; a < num; ++a) {
+        for (int b = a; b > 0 && exact[b] < exact[b - 1]; --b) {
+          std::swap(exact[b], exact[b - 1]);
+        }
+      }
       const int row = q0 + q;
       if (num > 0) {
         (*best)[row] = exact[0].second;
