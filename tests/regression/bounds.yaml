@@ -12,11 +12,14 @@
 #     mesh mean 29.3 mm
 #   tum_fr1_xyz_300: RPE 5.45 mm / 0.520 deg
 #   compare synthetic --frames 44 (gn_pcg, gn_cholmod): keyframe ATE 2.56 mm
+# Mesh bounds lowered by the fusion helper (build-fusion): each depth image
+# fused at its own time (frames.depth_timing in the fusion), mesh mean
+# loop 7.66 -> 2.13 mm (same poses), sweep 5.44 mm, fast 19.1 mm.
 # The solver configs' gaps to the CHOLMOD reference are bounded by each
 # file's compare.cost_tolerance (configs/solvers), not here.
 synthetic_loop:
   ate_rmse_m: 0.004
-  mesh_mean_distance_m: 0.0095
+  mesh_mean_distance_m: 0.0025
   rpe_translation_rmse_m: 0.0023
   rpe_rotation_rmse_deg: 0.1
   max_invalid_frames: 0
@@ -24,13 +27,13 @@ synthetic_sweep:
   ate_rmse_m: 0.0013
   rpe_translation_rmse_m: 0.0006
   rpe_rotation_rmse_deg: 0.02
-  mesh_mean_distance_m: 0.026
+  mesh_mean_distance_m: 0.0065
   max_invalid_frames: 0
 synthetic_fast:
   ate_rmse_m: 0.0013
   rpe_translation_rmse_m: 0.0005
   rpe_rotation_rmse_deg: 0.028
-  mesh_mean_distance_m: 0.034
+  mesh_mean_distance_m: 0.022
   max_invalid_frames: 0
 compare_synthetic_44:
   keyframe_ate_rmse_m: 0.0031
