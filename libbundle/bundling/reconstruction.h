@@ -54,6 +54,7 @@ std::vector<std::optional<Pose3d>> WorldFromDepthCam(
 // runs on up to num_threads threads (<= 0: all), integration in frame order
 // (the volume's own threads), so the result does not depend on num_threads.
 // Per-frame read errors are recorded in summary->failures and skipped.
+// frame_options.depth_timing places each depth image (WorldFromDepthCam).
 Status FuseFrames(const SequenceReader& reader,
                   const std::vector<FrameResult>& frames,
                   const FrameOptions& frame_options, int num_threads,

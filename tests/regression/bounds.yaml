@@ -13,8 +13,11 @@
 #   tum_fr1_xyz_300: RPE 5.45 mm / 0.520 deg
 #   compare synthetic --frames 44 (gn_pcg, gn_cholmod): keyframe ATE 2.56 mm
 # Mesh bounds lowered by the fusion helper (build-fusion): each depth image
-# fused at its own time (frames.depth_timing in the fusion), mesh mean
-# loop 7.66 -> 2.13 mm (same poses), sweep 5.44 mm, fast 19.1 mm.
+# fused at its own time (frames.depth_timing in the fusion), mesh mean on the
+# same poses loop 7.66 -> 2.13 mm, sweep 5.50 -> 5.44 mm, fast 19.68 ->
+# 19.12 mm (the sweep and fast bounds above predate better poses; their
+# mesh error is mostly the ATE alignment of a short trajectory: fast fused
+# at the GT poses gives 1.09 mm).
 # The solver configs' gaps to the CHOLMOD reference are bounded by each
 # file's compare.cost_tolerance (configs/solvers), not here.
 synthetic_loop:
