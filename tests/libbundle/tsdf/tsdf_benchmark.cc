@@ -72,6 +72,40 @@ BENCHMARK(BM_Integrate)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
+// The same with the colour looked up in a second camera (a depth image taken
+// 15 ms after its colour at 0.35 m/s and 30 deg/s: 5 mm and 0.45 deg).
+void BM_IntegrateTwoPoses(benchmark::State& state) {
+  const Frames& frames = SceneFrames();
+  TsdfVolume volume{Options(state)};
+  for (size_t i = 1; i < frames.poses.size(); ++i) {
+    CHECK(volume
+              .Integrate(frames.depths[i], frames.colors[i], Vga(),
+                         frames.poses[i])
+              .ok());
+  }
+  const Pose3d color_from_depth(
+      Eigen::Quaterniond(
+          Eigen::AngleAxisd(0.45 * M_PI / 180.0, Vector3d(0.0, 1.0, 0.0))),
+      Vector3d(0.005, 0.0, 0.0));
+  const Pose3d world_from_color_cam = frames.poses[0];
+  const Pose3d world_from_depth_cam = world_from_color_cam * color_from_depth;
+  bool forward = true;
+  for (auto _ : state) {
+    const Status status =
+        forward
+            ? volume.Integrate(frames.depths[0], frames.colors[0], Vga(),
+                               world_from_depth_cam, world_from_color_cam)
+            : volume.Deintegrate(frames.depths[0], frames.colors[0], Vga(),
+                                 world_from_depth_cam, world_from_color_cam);
+    CHECK(status.ok());
+    forward = !forward;
+  }
+}
+BENCHMARK(BM_IntegrateTwoPoses)
+    ->ArgsProduct({{100, 40}, {1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 void BM_MarchingCubes(benchmark::State& state) {
   const Frames& frames = SceneFrames();
   TsdfVolume volume{Options(state)};
