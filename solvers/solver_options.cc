@@ -137,6 +137,19 @@ bool SolverOptions::Validate(std::string* error) const {
     return Fail(error, "solver.num_threads = " + std::to_string(num_threads) +
                            "; must be >= 0 (0 = all)");
   }
+  // Ceres' dogleg needs the exact Gauss-Newton step of a factorisation; it
+  // refuses the iterative linear solvers at solve time.
+  if (type == SolverType::kCeres &&
+      ceres_minimizer == CeresMinimizer::kDogleg &&
+      (ceres_linear_solver == CeresLinearSolver::kIterativeSchur ||
+       ceres_linear_solver == CeresLinearSolver::kCgnr)) {
+    return Fail(error, std::string("solver.ceres_minimizer = dogleg with "
+                                   "solver.ceres_linear_solver = ") +
+                           CeresLinearSolverName(ceres_linear_solver) +
+                           "; dogleg needs a factorisation "
+                           "(sparse_normal_cholesky, dense_schur, dense_qr); "
+                           "use ceres_minimizer = lm for an iterative one");
+  }
   return true;
 }
 

@@ -304,6 +304,19 @@ TEST(SolverOptions, ValidateAndSetNameTheKey) {
   EXPECT_NE(error.find("solver.loss.scale = -1"), std::string::npos) << error;
   EXPECT_FALSE(CreateSolver(options).ok());
 
+  // A combination Ceres refuses only when it solves.
+  options = SolverOptions();
+  options.type = SolverType::kCeres;
+  options.ceres_minimizer = CeresMinimizer::kDogleg;
+  options.ceres_linear_solver = CeresLinearSolver::kCgnr;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("solver.ceres_minimizer = dogleg with "
+                       "solver.ceres_linear_solver = cgnr"),
+            std::string::npos)
+      << error;
+  options.ceres_linear_solver = CeresLinearSolver::kDenseSchur;
+  EXPECT_TRUE(options.Validate(&error)) << error;
+
   options = SolverOptions();
   EXPECT_TRUE(
       SetSolverOption("solver.type", "levenberg_marquardt", &options).ok());
