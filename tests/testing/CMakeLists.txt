@@ -8,3 +8,10 @@ if(TARGET Bundle::synth)
   add_library(bundle_testing_synth STATIC synthetic.cc)
   target_link_libraries(bundle_testing_synth PUBLIC bundle_testing Bundle::synth)
 endif()
+
+# Edited readers and the ATE of a bundling result (tests/testing/bundling.h).
+if(TARGET Bundle::bundling)
+  add_library(bundle_testing_bundling STATIC bundling.cc)
+  target_link_libraries(bundle_testing_bundling
+    PUBLIC bundle_testing Bundle::bundling Bundle::eval opencv_core)
+endif()

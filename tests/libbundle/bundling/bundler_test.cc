@@ -7,6 +7,7 @@
 
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/synth/synthetic_sequence.h"
+#include "tests/testing/bundling.h"
 
 namespace bundle {
 namespace {
@@ -34,77 +35,15 @@ BundlingOptions TestOptions() {
   return options;
 }
 
-// ATE position errors of the valid frames (metres); 1e9 when it fails.
-ErrorStats AteErrors(const SequenceReader& reader,
-                     const BundlingResult& result) {
-  Trajectory gt, est;
-  for (const FrameResult& f : result.frames) {
-    gt.push_back({f.timestamp, *reader.Frame(f.index).world_from_cam_gt, true});
-    est.push_back({f.timestamp, f.world_from_cam, f.valid});
-  }
-  StatusOr<AteResult> ate = ComputeAte(gt, est);
-  EXPECT_TRUE(ate.ok()) << ate.status().message();
-  if (ate.ok()) return ate->translation;
-  ErrorStats failed;
-  failed.rmse = failed.max = 1e9;
-  return failed;
-}
-
-double AteRmse(const SequenceReader& reader, const BundlingResult& result) {
-  return AteErrors(reader, result).rmse;
-}
+using testing::AteRmse;
+using testing::BlankColor;
+using testing::BlankDepth;
 
 // Largest position error of the valid frames after the ATE alignment.
 double MaxPositionError(const SequenceReader& reader,
                         const BundlingResult& result) {
-  return AteErrors(reader, result).max;
+  return testing::AteErrors(reader, result).max;
 }
-
-// Wraps a reader and blanks the depth of one frame.
-class BlankDepthReader : public SequenceReader {
- public:
-  BlankDepthReader(const SequenceReader* base, int blank)
-      : base_(base), blank_(blank) {}
-  const SequenceInfo& info() const override { return base_->info(); }
-  int NumFrames() const override { return base_->NumFrames(); }
-  const FrameInfo& Frame(int index) const override {
-    return base_->Frame(index);
-  }
-  StatusOr<RgbdFrame> ReadFrame(int index) const override {
-    StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
-    if (frame.ok() && index == blank_) frame->depth.setTo(0.0f);
-    return frame;
-  }
-
- private:
-  const SequenceReader* base_;
-  int blank_;
-};
-
-// Wraps a reader and paints the colour of frames [first, last] one flat
-// grey: no keypoints there, the depth is untouched (a textureless wall).
-class BlankColorReader : public SequenceReader {
- public:
-  BlankColorReader(const SequenceReader* base, int first, int last)
-      : base_(base), first_(first), last_(last) {}
-  const SequenceInfo& info() const override { return base_->info(); }
-  int NumFrames() const override { return base_->NumFrames(); }
-  const FrameInfo& Frame(int index) const override {
-    return base_->Frame(index);
-  }
-  StatusOr<RgbdFrame> ReadFrame(int index) const override {
-    StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
-    if (frame.ok() && index >= first_ && index <= last_) {
-      frame->color.setTo(cv::Scalar(128, 128, 128));
-    }
-    return frame;
-  }
-
- private:
-  const SequenceReader* base_;
-  int first_;
-  int last_;
-};
 
 // Wraps a reader and serves frame `from` of `other` in place of frame `at`
 // (a frame from elsewhere in the middle of a chunk; timestamps and ground
@@ -176,7 +115,7 @@ TEST(Bundler, SameBytesForOneAndTwoThreads) {
 
 TEST(Bundler, FrameWithoutDepthIsReportedInvalidAndRunGoesOn) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(12);
-  const BlankDepthReader reader(sequence.get(), 4);
+  const testing::EditedReader reader = BlankDepth(sequence.get(), 4, 4);
   StatusOr<BundlingResult> result =
       RunBundling(reader, TestOptions(), {0, false});
   ASSERT_TRUE(result.ok()) << result.status().message();
@@ -192,7 +131,7 @@ TEST(Bundler, FrameWithoutDepthIsReportedInvalidAndRunGoesOn) {
 
 TEST(Bundler, IcpPlacesFramesWithoutKeypoints) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(21);
-  const BlankColorReader reader(sequence.get(), 4, 7);
+  const testing::EditedReader reader = BlankColor(sequence.get(), 4, 7);
   BundlingOptions options = TestOptions();
   // A flat grey frame next to textured ones is colour-inconsistent, which a
   // real textureless wall seen from two poses is not: check geometry only.
@@ -223,7 +162,7 @@ TEST(Bundler, IcpPlacesFramesWithoutKeypoints) {
 
 TEST(Bundler, TexturelessSequenceIsPlacedByIcpAlone) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(12);
-  const BlankColorReader reader(sequence.get(), 0, 11);
+  const testing::EditedReader reader = BlankColor(sequence.get(), 0, 11);
   StatusOr<BundlingResult> result =
       RunBundling(reader, TestOptions(), {0, false});
   ASSERT_TRUE(result.ok()) << result.status().message();

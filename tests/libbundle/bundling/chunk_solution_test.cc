@@ -9,6 +9,7 @@
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/synth/synthetic_sequence.h"
+#include "tests/testing/bundling.h"
 
 namespace bundle {
 namespace {
@@ -38,44 +39,11 @@ BundlingOptions TestOptions() {
   return options;
 }
 
-// Wraps a reader and zeroes the depth of frames [first, last].
-class BlankDepthReader : public SequenceReader {
- public:
-  BlankDepthReader(const SequenceReader* base, int first, int last)
-      : base_(base), first_(first), last_(last) {}
-  const SequenceInfo& info() const override { return base_->info(); }
-  int NumFrames() const override { return base_->NumFrames(); }
-  const FrameInfo& Frame(int index) const override {
-    return base_->Frame(index);
-  }
-  StatusOr<RgbdFrame> ReadFrame(int index) const override {
-    StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
-    if (frame.ok() && index >= first_ && index <= last_) {
-      frame->depth.setTo(0.0f);
-    }
-    return frame;
-  }
-
- private:
-  const SequenceReader* base_;
-  int first_;
-  int last_;
-};
-
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
 }
 
-double AteRmse(const SequenceReader& reader, const BundlingResult& result) {
-  Trajectory gt, est;
-  for (const FrameResult& f : result.frames) {
-    gt.push_back({f.timestamp, *reader.Frame(f.index).world_from_cam_gt, true});
-    est.push_back({f.timestamp, f.world_from_cam, f.valid});
-  }
-  StatusOr<AteResult> ate = ComputeAte(gt, est);
-  EXPECT_TRUE(ate.ok()) << ate.status().message();
-  return ate.ok() ? ate->translation.rmse : 1e9;
-}
+using testing::AteRmse;
 
 // A dense depth weight this large overflows the normal equations (or the
 // cost and gradient): the solver reports a failure. It is a valid
@@ -151,7 +119,8 @@ TEST(ChunkSolution, FailedLocalSolveKeepsTheChainedKabschPoses) {
 
 TEST(ChunkSolution, ChunkWithOneFramePlacedIsNotOptimised) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(11);
-  const BlankDepthReader reader(sequence.get(), 1, 10);
+  const testing::EditedReader reader =
+      testing::BlankDepth(sequence.get(), 1, 10);
   StatusOr<BundlingResult> result =
       RunBundling(reader, TestOptions(), {0, false});
   ASSERT_TRUE(result.ok()) << result.status().message();
@@ -171,7 +140,8 @@ TEST(ChunkSolution, ChunkWithOneFramePlacedIsNotOptimised) {
 
 TEST(ChunkSolution, ChunkWithoutPlacedFrameFails) {
   const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(11);
-  const BlankDepthReader reader(sequence.get(), 0, 10);
+  const testing::EditedReader reader =
+      testing::BlankDepth(sequence.get(), 0, 10);
   StatusOr<BundlingResult> result =
       RunBundling(reader, TestOptions(), {0, false});
   ASSERT_TRUE(result.ok()) << result.status().message();

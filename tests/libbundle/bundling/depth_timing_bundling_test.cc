@@ -11,20 +11,12 @@
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/synth/synthetic_sequence.h"
+#include "tests/testing/bundling.h"
 
 namespace bundle {
 namespace {
 
-double AteRmse(const SequenceReader& reader, const BundlingResult& result) {
-  Trajectory gt, est;
-  for (const FrameResult& f : result.frames) {
-    gt.push_back({f.timestamp, *reader.Frame(f.index).world_from_cam_gt, true});
-    est.push_back({f.timestamp, f.world_from_cam, f.valid});
-  }
-  StatusOr<AteResult> ate = ComputeAte(gt, est);
-  EXPECT_TRUE(ate.ok()) << ate.status().message();
-  return ate.ok() ? ate->translation.rmse : 1e9;
-}
+using testing::AteRmse;
 
 TEST(DepthTimingBundling, CompensationLowersSyntheticAte) {
   SyntheticSequenceOptions sequence_options;

@@ -1,0 +1,56 @@
+// Helpers for the tests of the bundler and the reconstruction (library
+// bundle_testing_bundling): a reader that edits the frames of another, and
+// the ATE of a bundling result against the reader's ground truth.
+#ifndef TESTS_TESTING_BUNDLING_H_
+#define TESTS_TESTING_BUNDLING_H_
+
+#include <functional>
+#include <utility>
+
+#include "libbundle/bundling/bundler.h"
+#include "libbundle/eval/trajectory_eval.h"
+#include "libbundle/io/sequence.h"
+
+namespace bundle {
+namespace testing {
+
+// Serves the frames of `base` (not owned), each passed through `edit` after
+// reading: blank a frame's depth, paint its colour grey, and so on. Frame
+// lists, timestamps and ground truth stay those of `base`.
+class EditedReader : public SequenceReader {
+ public:
+  using Edit = std::function<void(int index, RgbdFrame* frame)>;
+  EditedReader(const SequenceReader* base, Edit edit)
+      : base_(base), edit_(std::move(edit)) {}
+  const SequenceInfo& info() const override { return base_->info(); }
+  int NumFrames() const override { return base_->NumFrames(); }
+  const FrameInfo& Frame(int index) const override {
+    return base_->Frame(index);
+  }
+  StatusOr<RgbdFrame> ReadFrame(int index) const override;
+
+ private:
+  const SequenceReader* base_;
+  Edit edit_;
+};
+
+// `base` with the depth of frames first..last (inclusive) all zero.
+EditedReader BlankDepth(const SequenceReader* base, int first, int last);
+// `base` with the colour of frames first..last one flat grey (no keypoints;
+// the depth is untouched: a textureless wall).
+EditedReader BlankColor(const SequenceReader* base, int first, int last);
+
+// ATE position errors (metres) of the valid frames of `result` against the
+// ground truth of `reader`; rmse = max = 1e9 (and a test failure) when the
+// ATE cannot be computed.
+ErrorStats AteErrors(const SequenceReader& reader,
+                     const BundlingResult& result);
+inline double AteRmse(const SequenceReader& reader,
+                      const BundlingResult& result) {
+  return AteErrors(reader, result).rmse;
+}
+
+}  // namespace testing
+}  // namespace bundle
+
+#endif  // TESTS_TESTING_BUNDLING_H_
