@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <regex>
 
 #include <Eigen/Core>
 #include <Eigen/SVD>
@@ -128,13 +127,20 @@ ReaderOr OpenSevenScenesSequence(const std::string& path,
   info.notes.push_back(
       "7-Scenes depth is not registered to colour (the dataset's own "
       "calibration caveat)");
-  static const std::regex kColor("frame-([0-9]{6})\\.color\\.png");
+  // The colour images: frame-NNNNNN.color.png, six digits.
+  const std::string prefix = "frame-";
+  const std::string suffix = ".color.png";
   std::vector<std::string> stems;
   const std::vector<std::string> files = ListFiles(path);
   for (const std::string& name : files) {
-    std::smatch match;
-    if (std::regex_match(name, match, kColor)) {
-      stems.push_back("frame-" + match[1].str());
+    if (name.size() != prefix.size() + 6 + suffix.size() ||
+        !StartsWith(name, prefix) || !EndsWith(name, suffix)) {
+      continue;
+    }
+    const std::string digits = name.substr(prefix.size(), 6);
+    if (std::all_of(digits.begin(), digits.end(),
+                    [](char c) { return c >= '0' && c <= '9'; })) {
+      stems.push_back(prefix + digits);
     }
   }
   if (stems.empty()) {

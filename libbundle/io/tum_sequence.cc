@@ -4,7 +4,6 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <regex>
 #include <tuple>
 
 #include "libbundle/io/camera_presets.h"
@@ -221,9 +220,14 @@ StatusOr<std::vector<Pair>> ReadAssociations(
 
 // "freiburg1" / "freiburg2" / "freiburg3" in a header line or name.
 int FreiburgNumber(const std::string& text) {
-  static const std::regex kPattern("freiburg([123])");
-  std::smatch match;
-  if (std::regex_search(text, match, kPattern)) return match[1].str()[0] - '0';
+  const std::string word = "freiburg";
+  for (size_t at = text.find(word); at != std::string::npos;
+       at = text.find(word, at + 1)) {
+    const size_t digit = at + word.size();
+    if (digit < text.size() && text[digit] >= '1' && text[digit] <= '3') {
+      return text[digit] - '0';
+    }
+  }
   return 0;
 }
 

@@ -122,8 +122,8 @@ TEST(Reconstruction, LateDepthFusedAtItsOwnTimeGivesASharperMesh) {
   }
   const TriangleMesh scene = (*sequence)->GtMesh();
   TsdfOptions tsdf;
-  tsdf.voxel_size = 0.005;
-  tsdf.truncation = 0.02;
+  tsdf.voxel_size = 0.01;
+  tsdf.truncation = 0.04;
   FrameOptions frame_options;
   frame_options.depth_distorted = false;
 

@@ -49,6 +49,15 @@ TEST(SevenScenes, ReadsFramesPosesAndInvalidDepth) {
   EXPECT_NEAR((*reader)->Frame(2).timestamp, 2.0 / 30.0, 1e-12);
   EXPECT_NEAR((*reader)->Frame(2).world_from_cam_gt->translation().x(), 2.0,
               1e-12);
+  // Names that are not frame-NNNNNN.color.png (six digits) are no frames.
+  for (const char* stray :
+       {"frame-00003.color.png", "frame-00000x.color.png",
+        "frame-0000003.color.png", "frame-000003.color.png.bak"}) {
+    WriteTextFile(dir.File(stray), "not an image");
+  }
+  reader = OpenSequence(dir.path());
+  ASSERT_TRUE(reader.ok()) << reader.status().ToString();
+  EXPECT_EQ((*reader)->NumFrames(), 3);
 
   SequenceOptions options;
   options.camera = testing::WriteFixtureCamera(dir.path());
