@@ -13,5 +13,6 @@ endif()
 if(TARGET Bundle::bundling)
   add_library(bundle_testing_bundling STATIC bundling.cc)
   target_link_libraries(bundle_testing_bundling
-    PUBLIC bundle_testing Bundle::bundling Bundle::eval opencv_core)
+    PUBLIC bundle_testing Bundle::bundling Bundle::eval Bundle::synth
+    opencv_core)
 endif()

@@ -6,6 +6,44 @@
 namespace bundle {
 namespace testing {
 
+std::unique_ptr<SyntheticSequence> SmallSyntheticSequence(
+    int num_frames, bool noise, TrajectoryPreset trajectory) {
+  SyntheticSequenceOptions options;
+  options.num_frames = num_frames;
+  options.camera = options.camera.Scaled(320, 240);
+  options.sensor = noise ? SensorOptions::Kinect() : SensorOptions::None();
+  options.trajectory.preset = trajectory;
+  StatusOr<std::unique_ptr<SyntheticSequence>> s =
+      SyntheticSequence::Create(options);
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  return s.ok() ? std::move(*s) : nullptr;
+}
+
+BundlingOptions SmallBundlingOptions() {
+  BundlingOptions options;
+  options.front_end.features.max_num_features = 512;
+  options.front_end.frames.dense.width = 80;
+  options.front_end.frames.dense.height = 60;
+  return options;
+}
+
+std::vector<ChunkResult> SolveChunksAlone(const SequenceReader& reader,
+                                          const BundlingOptions& options) {
+  std::vector<ChunkResult> chunks;
+  const FrameStage frame_stage(reader, options);
+  const ChunkStage chunk_stage(options, 2);
+  for (const ChunkRange& range : PlanChunks(reader.NumFrames(), options)) {
+    std::vector<StageFrame> frames =
+        frame_stage.RunRange(range.first_frame, range.num_frames, 2);
+    StatusOr<ChunkResult> chunk = chunk_stage.Run(
+        static_cast<int>(chunks.size()), range.first_frame, &frames);
+    EXPECT_TRUE(chunk.ok()) << chunk.status().message();
+    if (!chunk.ok()) break;
+    chunks.push_back(std::move(*chunk));
+  }
+  return chunks;
+}
+
 StatusOr<RgbdFrame> EditedReader::ReadFrame(int index) const {
   StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
   if (frame.ok()) edit_(index, &*frame);

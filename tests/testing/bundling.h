@@ -5,14 +5,32 @@
 #define TESTS_TESTING_BUNDLING_H_
 
 #include <functional>
+#include <memory>
 #include <utility>
+#include <vector>
 
 #include "libbundle/bundling/bundler.h"
+#include "libbundle/bundling/chunk_stage.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/io/sequence.h"
+#include "libbundle/synth/synthetic_sequence.h"
 
 namespace bundle {
 namespace testing {
+
+// A short synthetic sequence at 320x240, exact unless `noise` (Kinect v1
+// model): fast enough for a unit test.
+std::unique_ptr<SyntheticSequence> SmallSyntheticSequence(
+    int num_frames, bool noise = false,
+    TrajectoryPreset trajectory = TrajectoryPreset::kSweep);
+
+// Bundling options for it: 512 SIFT keys, the 80x60 dense cache.
+BundlingOptions SmallBundlingOptions();
+
+// The frame and chunk stages of every chunk of `reader` run alone, each chunk
+// from its own frames (nothing carried between chunks), in order.
+std::vector<ChunkResult> SolveChunksAlone(const SequenceReader& reader,
+                                          const BundlingOptions& options);
 
 // Serves the frames of `base` (not owned), each passed through `edit` after
 // reading: blank a frame's depth, paint its colour grey, and so on. Frame

@@ -7,3 +7,8 @@ bundle_add_test(SOURCE reconstruction_test.cc
   DEPS Bundle::bundling Bundle::synth Bundle::eval)
 bundle_add_test(SOURCE chunk_solution_test.cc
   DEPS bundle_testing_bundling Bundle::synth TIMEOUT 300)
+bundle_add_test(SOURCE frame_stage_test.cc DEPS bundle_testing_bundling)
+bundle_add_test(SOURCE chunk_stage_test.cc DEPS bundle_testing_bundling)
+bundle_add_test(SOURCE global_stage_test.cc DEPS bundle_testing_bundling)
+bundle_add_test(SOURCE propagation_test.cc DEPS Bundle::bundling)
+bundle_add_test(SOURCE refinement_stage_test.cc DEPS bundle_testing_bundling)

@@ -1,4 +1,5 @@
 #include "libbundle/bundling/bundler.h"
+#include "libbundle/bundling/level_solve.h"
 
 #include <memory>
 #include <string>
@@ -12,28 +13,13 @@
 namespace bundle {
 namespace {
 
-// A short synthetic loop at 320x240 (fast enough for a unit test).
 std::unique_ptr<SyntheticSequence> MakeSequence(
     int num_frames, bool noise = false,
     TrajectoryPreset trajectory = TrajectoryPreset::kSweep) {
-  SyntheticSequenceOptions options;
-  options.num_frames = num_frames;
-  options.camera = options.camera.Scaled(320, 240);
-  options.sensor = noise ? SensorOptions::Kinect() : SensorOptions::None();
-  options.trajectory.preset = trajectory;
-  StatusOr<std::unique_ptr<SyntheticSequence>> s =
-      SyntheticSequence::Create(options);
-  EXPECT_TRUE(s.ok()) << s.status().message();
-  return std::move(*s);
+  return testing::SmallSyntheticSequence(num_frames, noise, trajectory);
 }
 
-BundlingOptions TestOptions() {
-  BundlingOptions options;
-  options.front_end.features.max_num_features = 512;
-  options.front_end.frames.dense.width = 80;
-  options.front_end.frames.dense.height = 60;
-  return options;
-}
+BundlingOptions TestOptions() { return testing::SmallBundlingOptions(); }
 
 using testing::AteRmse;
 using testing::BlankColor;

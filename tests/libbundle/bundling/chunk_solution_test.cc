@@ -16,24 +16,13 @@ namespace {
 
 // One chunk of a noise-free synthetic sweep at 320x240.
 std::unique_ptr<SyntheticSequence> MakeSequence(int num_frames) {
-  SyntheticSequenceOptions options;
-  options.num_frames = num_frames;
-  options.camera = options.camera.Scaled(320, 240);
-  options.sensor = SensorOptions::None();
-  options.trajectory.preset = TrajectoryPreset::kSweep;
-  StatusOr<std::unique_ptr<SyntheticSequence>> s =
-      SyntheticSequence::Create(options);
-  EXPECT_TRUE(s.ok()) << s.status().message();
-  return std::move(*s);
+  return testing::SmallSyntheticSequence(num_frames);
 }
 
 // The chunk's poses are the output: one chunk (one keyframe, so no global
 // solve) and no refinement.
 BundlingOptions TestOptions() {
-  BundlingOptions options;
-  options.front_end.features.max_num_features = 512;
-  options.front_end.frames.dense.width = 80;
-  options.front_end.frames.dense.height = 60;
+  BundlingOptions options = testing::SmallBundlingOptions();
   options.refine.enabled = false;
   options.num_threads = 1;
   return options;

@@ -1,0 +1,90 @@
+// What the bundler's stages report: per frame, per chunk, per level of the
+// hierarchy, and the time each part took. Plain values, shared by the stage
+// types (frame_stage.h ... refinement_stage.h) and the driver (bundler.h).
+#ifndef LIBBUNDLE_BUNDLING_BUNDLING_SUMMARY_H_
+#define LIBBUNDLE_BUNDLING_BUNDLING_SUMMARY_H_
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "libbundle/correspondences/correspondence_filter.h"
+#include "libbundle/geometry/pose.h"
+#include "solvers/solver_summary.h"
+
+namespace bundle {
+
+// Correspondences surviving each filter stage, summed over pairs, and the
+// number of pairs rejected at each stage (FilterStageName keys).
+struct CorrespondenceStats {
+  int num_pairs = 0;
+  int num_accepted = 0;
+  FilterCounts counts;
+  std::map<std::string, int> rejected_at;
+  // Pairs accepted by the filters whose correspondences a solve removed.
+  int num_removed_by_residual = 0;
+
+  void Add(const PairCorrespondences& pair);
+};
+
+struct ChunkSummary {
+  int index = 0;
+  int first_frame = 0;  // sequence indices, inclusive
+  int last_frame = 0;
+  int keyframe = -1;         // sequence index of the keyframe; -1 if none
+  int num_valid_frames = 0;  // frames with a local pose
+  int num_keyframe_features = 0;
+  CorrespondenceStats correspondences;
+  // "optimised" (the local solve's poses), "kabsch" (the chained Kabsch
+  // poses: the local solve gave no usable solution, see `solves`, or had
+  // nothing to solve with one frame placed, or the optimised poses failed
+  // chunk verification for more frames) or "failed" (no valid frame).
+  std::string solution;
+  // Why frames were dropped or the fallback taken (for a failed local solve
+  // the solve's number, solver, termination and message).
+  std::string message;
+  // Frames placed by the ICP fallback (no keypoint match).
+  int num_icp_fallback = 0;
+  std::vector<SolverSummary> solves;
+  double max_residual = 0.0;  // metres, over the remaining pairs
+};
+
+struct LevelSummary {
+  CorrespondenceStats correspondences;
+  std::vector<SolverSummary> solves;
+  int num_poses = 0;
+  int num_sparse = 0;
+  int num_dense_pairs = 0;
+  double max_residual = 0.0;  // metres, final
+  bool applied = true;        // refinement: false when rejected
+  // Refinement: the largest pose change or why it was rejected; global: which
+  // solve failed, empty when none did.
+  std::string message;
+};
+
+struct FrameResult {
+  int index = 0;
+  double timestamp = 0.0;
+  bool valid = false;
+  std::string reason;  // why invalid
+  Pose3d world_from_cam;
+  int chunk = -1;
+  int num_keypoints = 0;
+};
+
+struct BundlingTimes {
+  double features_s = 0.0;  // reading + preprocessing + extraction
+  double local_matching_s = 0.0;
+  double local_solve_s = 0.0;
+  // Depth/colour time offset compensation of the chunk frames (part of
+  // local_solve_s).
+  double depth_timing_s = 0.0;
+  double global_matching_s = 0.0;
+  double global_solve_s = 0.0;
+  double refine_s = 0.0;
+  double total_s = 0.0;
+};
+
+}  // namespace bundle
+
+#endif  // LIBBUNDLE_BUNDLING_BUNDLING_SUMMARY_H_

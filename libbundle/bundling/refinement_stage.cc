@@ -1,0 +1,173 @@
+#include "libbundle/bundling/refinement_stage.h"
+
+#include <algorithm>
+#include <set>
+#include <string>
+#include <utility>
+
+#include "libbundle/bundling/internal/frame_links.h"
+#include "libbundle/bundling/level_solve.h"
+#include "libbundle/correspondences/correspondence_filter.h"
+#include "libbundle/util/parallel_for.h"
+#include "libbundle/util/string_util.h"
+#include "solvers/solver.h"
+
+namespace bundle {
+namespace {
+
+// The problem over the placed frames with their sparse correspondences, and
+// the pairs that are dense candidates (problem indices, i < j).
+struct RefinementProblem {
+  BundleProblem problem;
+  std::vector<int> to_problem;    // per sequence frame, -1: not placed
+  std::vector<int> from_problem;  // sequence frame of each pose
+  std::vector<Pose3d> initial;
+  std::set<PairKey> candidates;
+};
+
+RefinementProblem BuildProblem(const std::vector<ChunkResult>& chunks,
+                               const GlobalResult& global,
+                               const std::vector<std::optional<Pose3d>>& poses,
+                               const RefineOptions& options) {
+  RefinementProblem r;
+  const int num_frames = static_cast<int>(poses.size());
+  r.to_problem.assign(num_frames, -1);
+  for (int f = 0; f < num_frames; ++f) {
+    if (!poses[f]) continue;
+    r.to_problem[f] = static_cast<int>(r.from_problem.size());
+    r.from_problem.push_back(f);
+    r.initial.push_back(*poses[f]);
+  }
+  r.problem = BundleProblem(r.initial);
+  std::set<PairKey> sparse_pairs;
+  auto add = [&](SparseCorrespondence s) {
+    const int pi = r.to_problem[s.frame_i], pj = r.to_problem[s.frame_j];
+    if (pi < 0 || pj < 0) return;
+    s.frame_i = pi;
+    s.frame_j = pj;
+    sparse_pairs.insert({std::min(pi, pj), std::max(pi, pj)});
+    r.problem.sparse().push_back(s);
+  };
+  for (const ChunkResult& chunk : chunks) {
+    for (const SparseCorrespondence& s : chunk.sparse) add(s);
+  }
+  std::set<PairKey> global_kept;
+  std::set<PairKey> keyframe_pairs;  // problem indices
+  for (const SparseCorrespondence& s : global.problem.sparse()) {
+    global_kept.insert({s.frame_i, s.frame_j});
+  }
+  const std::vector<int>& kf_to_problem = global.keyframe_to_problem;
+  for (const PairCorrespondences& p : global.pairs) {
+    const int pi = kf_to_problem[p.frame_i], pj = kf_to_problem[p.frame_j];
+    if (pi < 0 || pj < 0 || !global_kept.count({pi, pj})) continue;
+    const int frame_i = global.keyframe_frame[p.frame_i];
+    const int frame_j = global.keyframe_frame[p.frame_j];
+    for (const Correspondence& c : p.correspondences) {
+      SparseCorrespondence s;
+      s.frame_i = frame_i;
+      s.frame_j = frame_j;
+      s.point_in_cam_i = c.point_in_cam_i;
+      s.point_in_cam_j = c.point_in_cam_j;
+      add(s);
+    }
+    const int fi = r.to_problem[frame_i], fj = r.to_problem[frame_j];
+    if (fi >= 0 && fj >= 0) {
+      keyframe_pairs.insert({std::min(fi, fj), std::max(fi, fj)});
+    }
+  }
+  for (size_t q = 0; q < r.from_problem.size(); ++q) {
+    const int f = r.from_problem[q];
+    for (int offset = 1; offset <= options.max_neighbor_offset; offset *= 2) {
+      if (f - offset >= 0 && r.to_problem[f - offset] >= 0) {
+        r.candidates.insert({r.to_problem[f - offset], static_cast<int>(q)});
+      }
+    }
+  }
+  for (const PairKey& p : sparse_pairs) {
+    if (options.dense_chunk_pairs || keyframe_pairs.count(p)) {
+      r.candidates.insert(p);
+    }
+  }
+  return r;
+}
+
+}  // namespace
+
+LevelSummary RefinementStage::Run(
+    const std::vector<ChunkResult>& chunks, const GlobalResult& global,
+    std::vector<DenseFrame>* dense,
+    std::vector<std::optional<Pose3d>>* poses) const {
+  LevelSummary summary;
+  const RefineOptions& refine = options_.refine;
+  if (!refine.enabled) {
+    summary.applied = false;
+    summary.message = "disabled (refine.enabled = false)";
+    return summary;
+  }
+  RefinementProblem r = BuildProblem(chunks, global, *poses, refine);
+  if (r.from_problem.size() <= 1) return summary;
+  BundleProblem& problem = r.problem;
+  const std::vector<PairKey> candidate_list(r.candidates.begin(),
+                                            r.candidates.end());
+  std::vector<char> keep(candidate_list.size(), 0);
+  ParallelFor(0, static_cast<int64_t>(candidate_list.size()), num_threads_,
+              [&](int64_t c) {
+                const auto [pi, pj] = candidate_list[c];
+                const Pose3d& a = r.initial[pi];
+                const Pose3d& b = r.initial[pj];
+                if (internal::ViewAngleDeg(a, b) >= refine.max_view_angle_deg) {
+                  return;
+                }
+                const DenseVerification v = VerifyDense(
+                    (*dense)[r.from_problem[pj]], (*dense)[r.from_problem[pi]],
+                    a.Inverse() * b, options_.front_end.filters);
+                keep[c] = v.valid_fraction >= refine.min_valid_fraction;
+              });
+  // The caches move into the problem (no second copy of every frame's).
+  for (const int f : r.from_problem) {
+    problem.dense_frames().push_back(std::move((*dense)[f]));
+  }
+  for (size_t c = 0; c < candidate_list.size(); ++c) {
+    if (keep[c]) {
+      problem.dense_pairs().push_back(
+          {candidate_list[c].first, candidate_list[c].second});
+    }
+  }
+  problem.terms() = refine.terms;
+  SolverOptions solver = refine.solver;
+  solver.num_threads = num_threads_;
+  NllsProblem nlls = problem.BuildNllsProblem();
+  summary.solves.push_back(Solve(solver, &nlls));
+  summary.num_poses = problem.NumPoses();
+  summary.num_sparse = static_cast<int>(problem.sparse().size());
+  summary.num_dense_pairs = static_cast<int>(problem.dense_pairs().size());
+  double max_change = 0.0;
+  int worst_frame = -1;
+  for (size_t q = 0; q < r.from_problem.size(); ++q) {
+    const double change = (problem.pose(static_cast<int>(q)).translation() -
+                           r.initial[q].translation())
+                              .norm();
+    if (change > max_change) {
+      max_change = change;
+      worst_frame = r.from_problem[q];
+    }
+  }
+  summary.max_residual = MaxResidual(problem);
+  const bool usable = summary.solves.back().IsSolutionUsable();
+  if (!usable || max_change > refine.max_pose_change) {
+    summary.applied = false;
+    summary.message =
+        !usable ? "refinement solve failed: " + summary.solves.back().message
+                : "refinement rejected: frame " + std::to_string(worst_frame) +
+                      " moved " + FormatDouble(max_change, 3) + " m (limit " +
+                      FormatDouble(refine.max_pose_change, 3) + " m)";
+    return summary;
+  }
+  for (size_t q = 0; q < r.from_problem.size(); ++q) {
+    (*poses)[r.from_problem[q]] = problem.pose(static_cast<int>(q));
+  }
+  summary.message = "largest pose change " + FormatDouble(max_change, 3) + " m";
+  return summary;
+}
+
+}  // namespace bundle
