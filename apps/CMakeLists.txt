@@ -2,7 +2,8 @@
 file(GLOB BUNDLE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc
      ${CMAKE_CURRENT_SOURCE_DIR}/*_commands.cc)
 add_executable(bundlekit bundlekit.cc front_end_config.cc interruptible_reader.cc
-  pipeline_config.cc reconstruct_report.cc sequence_options.cc solver_config.cc
+  pipeline_config.cc reconstruct_report.cc sequence_options.cc shards.cc
+  solver_config.cc
   tracking_config.cc
   ${BUNDLE_COMMAND_SOURCES})
 target_include_directories(bundlekit PRIVATE ${PROJECT_SOURCE_DIR})

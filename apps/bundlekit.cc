@@ -34,6 +34,7 @@ int main(int argc, char** argv) {
   bundle::AddHelpCommand(&app, &exit_code);
   bundle::AddVersionCommand(&app, &exit_code);
   bundle::AddReconstructCommand(&app, &exit_code);
+  bundle::AddPlanCommand(&app, &exit_code);
   bundle::AddInfoCommand(&app, &exit_code);
   bundle::AddEvalCommand(&app, &exit_code);
   bundle::AddSynthCommand(&app, &exit_code);

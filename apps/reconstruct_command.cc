@@ -1,10 +1,13 @@
 // bundlekit reconstruct: the whole offline pipeline (DESIGN.md job 1) —
 // hierarchical bundling (libbundle/bundling), TSDF fusion and marching cubes
 // (libbundle/tsdf) — writing trajectory.txt, mesh.ply, report.json, report.html
-// and, with
-// --save-problem, global_problem.bin (BundleProblem::Write).
+// and, with --save-problem, global_problem.bin (BundleProblem::Write).
+// Sharded: --chunks A:B runs the frame and chunk stages of chunks [A, B) into
+// a shard folder; --from-shards runs the rest from the shards of every chunk
+// (apps/shards.h); `bundlekit plan` prints the ranges.
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +17,7 @@
 #include "apps/interruptible_reader.h"
 #include "apps/pipeline_config.h"
 #include "apps/reconstruct_report.h"
+#include "apps/shards.h"
 #include "apps/solver_config.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
@@ -47,6 +51,8 @@ struct ReconstructArgs {
   bool save_problem = false;
   int threads = 0;
   bool quiet = false;
+  std::string chunks;                    // --chunks A:B
+  std::vector<std::string> from_shards;  // --from-shards SHARD...
 };
 
 Json StatsJson(const CorrespondenceStats& c) {
@@ -71,8 +77,10 @@ Json ErrorStatsJson(const ErrorStats& e) {
           {"max", e.max}};
 }
 
-// Options from the config layers and --set, checked before any work.
-Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options) {
+// Options from the config layers and --set, checked before any work;
+// *config_yaml is the effective config (Config::ToYaml).
+Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options,
+                   std::string* config_yaml) {
   Config config;
   if (!args.config.empty()) {
     BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
@@ -89,6 +97,7 @@ Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options) {
   TrackerOptions tracking;
   BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, &tracking));
   BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  *config_yaml = config.ToYaml();
   tracking.tsdf = options->tsdf;
   BUNDLE_RETURN_IF_ERROR(ValidateOptions(tracking));
   options->bundling.num_threads = args.threads;
@@ -108,38 +117,99 @@ Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options) {
   return ValidateOptions(*options);
 }
 
-Status RunReconstruct(const ReconstructArgs& args) {
-  Timer total;
-  PipelineOptions options;
-  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options));
-
-  std::unique_ptr<SequenceReader> reader;
-  const SyntheticSequence* synthetic = nullptr;
+// The sequence of the run: the one named, or the built-in synthetic scene
+// (*synthetic then points to it).
+StatusOr<std::unique_ptr<SequenceReader>> OpenRunSequence(
+    const ReconstructArgs& args, const PipelineOptions& options,
+    const SyntheticSequence** synthetic) {
   if (args.sequence.empty()) {
     StatusOr<std::unique_ptr<SyntheticSequence>> s =
         SyntheticSequence::Create(options.synth);
     if (!s.ok()) return s.status();
-    synthetic = s->get();
-    reader = std::move(*s);
-  } else {
-    SequenceOptions sequence_options;
-    sequence_options.format = args.format;
-    sequence_options.camera = args.camera;
-    StatusOr<std::unique_ptr<SequenceReader>> r =
-        OpenSequence(args.sequence, sequence_options);
-    if (!r.ok()) return r.status();
-    reader = std::move(*r);
+    *synthetic = s->get();
+    return std::unique_ptr<SequenceReader>(std::move(*s));
+  }
+  SequenceOptions sequence_options;
+  sequence_options.format = args.format;
+  sequence_options.camera = args.camera;
+  return OpenSequence(args.sequence, sequence_options);
+}
+
+// --chunks A:B: the frame and chunk stages of those chunks into the shard
+// folder args.out.
+Status RunShard(const ReconstructArgs& args, const SequenceReader& frames,
+                const BundlingOptions& bundling, int num_frames,
+                const std::string& fingerprint, const BundlingRunOptions& run) {
+  const int num_chunks =
+      static_cast<int>(PlanChunks(num_frames, bundling).size());
+  StatusOr<std::pair<int, int>> range =
+      ParseChunkRange(args.chunks, num_chunks);
+  if (!range.ok()) return range.status();
+  StatusOr<std::vector<ChunkResult>> chunks = RunChunkStages(
+      frames, bundling, num_frames, range->first, range->second, run);
+  BUNDLE_RETURN_IF_ERROR(
+      CheckInterrupt("during the chunk stages; the shard "
+                     "was not written"));
+  if (!chunks.ok()) return chunks.status();
+  ChunkShard shard;
+  shard.fingerprint = fingerprint;
+  shard.total_chunks = num_chunks;
+  shard.first_chunk = range->first;
+  shard.chunks = std::move(*chunks);
+  BUNDLE_RETURN_IF_ERROR(WriteShardFolder(
+      args.out, args.sequence.empty() ? "synthetic" : args.sequence, shard));
+  if (!args.quiet) {
+    std::cout << "shard: chunks " << range->first << ":" << range->second
+              << " of " << num_chunks << " in "
+              << JoinPath(args.out, "chunks.bin") << "\n";
+  }
+  return Status::Ok();
+}
+
+Status RunReconstruct(const ReconstructArgs& args) {
+  Timer total;
+  PipelineOptions options;
+  std::string config_yaml;
+  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options, &config_yaml));
+  if (!args.chunks.empty() && !args.from_shards.empty()) {
+    return InvalidArgument(
+        "--chunks and --from-shards exclude each other (a shard run writes "
+        "chunk results; a run from shards reads them)");
+  }
+  const SyntheticSequence* synthetic = nullptr;
+  StatusOr<std::unique_ptr<SequenceReader>> opened =
+      OpenRunSequence(args, options, &synthetic);
+  if (!opened.ok()) return opened.status();
+  std::unique_ptr<SequenceReader> reader = std::move(*opened);
+  BundlingRunOptions run;
+  run.max_frames = args.frames;
+  run.show_progress = !args.quiet;
+  StatusOr<int> num_frames = NumBundlingFrames(*reader, run);
+  if (!num_frames.ok()) return num_frames.status();
+  const std::string fingerprint =
+      ShardFingerprint(*reader, *num_frames, config_yaml);
+  // Shards are read and checked before anything is written.
+  std::optional<std::vector<ChunkResult>> shard_chunks;
+  if (!args.from_shards.empty()) {
+    StatusOr<std::vector<ChunkResult>> read = ReadShards(
+        args.from_shards, fingerprint,
+        static_cast<int>(PlanChunks(*num_frames, options.bundling).size()));
+    if (!read.ok()) return read.status();
+    shard_chunks = std::move(*read);
   }
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
   // SIGINT/SIGTERM stop the run at the next frame or stage (interrupt.h);
   // outputs already written stay complete, the others untouched.
   InstallInterruptHandlers();
   InterruptibleReader frames(reader.get());
-
-  BundlingRunOptions run;
-  run.max_frames = args.frames;
-  run.show_progress = !args.quiet;
-  StatusOr<BundlingResult> bundled = RunBundling(frames, options.bundling, run);
+  if (!args.chunks.empty()) {
+    return RunShard(args, frames, options.bundling, *num_frames, fingerprint,
+                    run);
+  }
+  StatusOr<BundlingResult> bundled =
+      shard_chunks ? BundleChunks(frames, options.bundling, *num_frames,
+                                  std::move(*shard_chunks))
+                   : RunBundling(frames, options.bundling, run);
   BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
       "bundling", frames,
       "nothing was written; files already in " + args.out + " are unchanged"));
@@ -376,9 +446,81 @@ void AddReconstructCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--threads", args->threads, "Threads (0 = all)")
       ->capture_default_str();
   sub->add_flag("--quiet", args->quiet, "No progress or summary");
+  sub->add_option("--chunks", args->chunks,
+                  "Shard run: only the frame and chunk stages of chunks A:B "
+                  "(A <= chunk < B), written to OUT/chunks.bin + shard.json "
+                  "(bundlekit plan prints the ranges)");
+  sub->add_option("--from-shards", args->from_shards,
+                  "Run the global stage, refinement and fusion from shard "
+                  "folders (or chunks.bin files) that together hold every "
+                  "chunk once")
+      ->take_all();
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("reconstruct", RunReconstruct(*args));
   });
+}
+
+namespace {
+
+struct PlanArgs {
+  ReconstructArgs run;
+  int shards = 0;
+  int chunks_per_shard = 0;
+};
+
+// bundlekit plan: the chunk ranges of N shards, one "A:B" line each.
+Status RunPlan(const PlanArgs& args) {
+  if ((args.shards > 0) == (args.chunks_per_shard > 0) || args.shards < 0 ||
+      args.chunks_per_shard < 0) {
+    return InvalidArgument(
+        "give exactly one of --shards N or --chunks-per-shard K (> 0)");
+  }
+  PipelineOptions options;
+  std::string config_yaml;
+  BUNDLE_RETURN_IF_ERROR(LoadOptions(args.run, &options, &config_yaml));
+  const SyntheticSequence* synthetic = nullptr;
+  StatusOr<std::unique_ptr<SequenceReader>> reader =
+      OpenRunSequence(args.run, options, &synthetic);
+  if (!reader.ok()) return reader.status();
+  BundlingRunOptions run;
+  run.max_frames = args.run.frames;
+  StatusOr<int> num_frames = NumBundlingFrames(**reader, run);
+  if (!num_frames.ok()) return num_frames.status();
+  const std::vector<ChunkRange> plan =
+      PlanChunks(*num_frames, options.bundling);
+  const std::vector<std::pair<int, int>> shards = PlanShards(
+      static_cast<int>(plan.size()), args.shards, args.chunks_per_shard);
+  std::cerr << "# " << *num_frames << " frames, " << plan.size()
+            << " chunks of " << options.bundling.chunk_size
+            << " frames (overlap " << options.bundling.chunk_overlap << "), "
+            << shards.size() << " shards\n";
+  for (const auto& [a, b] : shards) std::cout << a << ":" << b << "\n";
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddPlanCommand(CLI::App* app, int* exit_code) {
+  CLI::App* sub = app->add_subcommand(
+      "plan",
+      "Print the chunk ranges of a sharded reconstruction, one A:B line per "
+      "shard (for reconstruct --chunks A:B)");
+  auto args = std::make_shared<PlanArgs>();
+  sub->add_option("sequence", args->run.sequence,
+                  "Sequence folder or file; omitted: the synthetic scene");
+  sub->add_option("--shards", args->shards, "Number of shards");
+  sub->add_option("--chunks-per-shard", args->chunks_per_shard,
+                  "Chunks per shard (instead of --shards)");
+  sub->add_option("--config", args->run.config, "YAML config");
+  sub->add_option("--set", args->run.sets, "Override a config key: key=value")
+      ->take_all();
+  sub->add_option("--format", args->run.format,
+                  "auto | tum | icl | 7scenes | redwood | sens")
+      ->capture_default_str();
+  sub->add_option("--camera", args->run.camera, "Camera preset or YAML file");
+  sub->add_option("--frames", args->run.frames, "Use the first N frames");
+  sub->callback(
+      [args, exit_code] { *exit_code = ReportStatus("plan", RunPlan(*args)); });
 }
 
 }  // namespace bundle

@@ -5,7 +5,6 @@
 #include <optional>
 #include <utility>
 
-#include "libbundle/bundling/chunk_stage.h"
 #include "libbundle/bundling/frame_stage.h"
 #include "libbundle/bundling/global_stage.h"
 #include "libbundle/bundling/propagation.h"
@@ -17,69 +16,56 @@
 namespace bundle {
 namespace {
 
-// The frame and chunk stages over every chunk, in order: the frames shared
-// with the previous chunk are carried over, not read again. Fills the frame
-// results, chunk summaries and times of *result, and *dense with every
-// frame's dense cache (from the first chunk that holds it).
-StatusOr<std::vector<ChunkResult>> RunChunkStages(
-    const SequenceReader& reader, const BundlingOptions& options, int threads,
-    bool show_progress, BundlingResult* result,
-    std::vector<DenseFrame>* dense) {
-  const int num_frames = static_cast<int>(result->frames.size());
-  const FrameStage frame_stage(reader, options);
-  const ChunkStage chunk_stage(options, threads);
-  Progress progress("bundling", num_frames, show_progress);
-  std::vector<ChunkResult> chunks;
-  std::vector<StageFrame> carry;  // overlap frames of the previous chunk
-  for (const ChunkRange& range : PlanChunks(num_frames, options)) {
-    const int start = range.first_frame, n = range.num_frames;
-    Timer timer;
-    const int num_carried = std::min<int>(carry.size(), n);
-    std::vector<StageFrame> slots =
-        frame_stage.RunRange(start + num_carried, n - num_carried, threads);
-    slots.insert(slots.begin(), std::make_move_iterator(carry.begin()),
-                 std::make_move_iterator(carry.begin() + num_carried));
-    for (int k = num_carried; k < n; ++k) {
-      FrameResult& fr = result->frames[start + k];
-      fr.num_keypoints = static_cast<int>(slots[k].frame.keypoints.size());
-      if (!slots[k].usable) fr.reason = slots[k].reason;
-    }
-    result->times.features_s += timer.ElapsedSeconds();
-
-    StatusOr<ChunkResult> chunk =
-        chunk_stage.Run(static_cast<int>(chunks.size()), start, &slots);
-    if (!chunk.ok()) return chunk.status();
-    result->times.local_matching_s += chunk->times.matching_s;
-    result->times.local_solve_s += chunk->times.solve_s;
-    result->times.depth_timing_s += chunk->times.depth_timing_s;
-    for (int k = 0; k < n; ++k) {
-      if (!chunk->reasons[k].empty()) {
-        result->frames[start + k].reason = chunk->reasons[k];
-      }
-    }
-    for (int k = 0; k < n; ++k) {
-      if ((*dense)[start + k].NumPixels() == 0) {
-        (*dense)[start + k] = std::move(slots[k].frame.dense);
-      }
-    }
-    carry.clear();
-    for (int k = std::max(0, n - options.chunk_overlap); k < n; ++k) {
-      StageFrame copy;
-      copy.usable = slots[k].usable;
-      copy.reason = slots[k].reason;
-      copy.has_depth = slots[k].has_depth;
-      if (IsPlaceable(slots[k], options)) {
-        copy.frame = std::move(slots[k].frame);
-        copy.frame.dense = (*dense)[start + k];
-      }
-      carry.push_back(std::move(copy));
-    }
-    progress.Advance(n - num_carried);
-    result->chunks.push_back(chunk->summary);
-    chunks.push_back(std::move(*chunk));
+// InvalidArgument unless `chunks` are the chunks of `plan`, in order.
+Status CheckChunksMatchPlan(const std::vector<ChunkResult>& chunks,
+                            const std::vector<ChunkRange>& plan) {
+  if (chunks.size() != plan.size()) {
+    return InvalidArgument("the sequence has " + std::to_string(plan.size()) +
+                           " chunks, " + std::to_string(chunks.size()) +
+                           " chunk results given");
   }
-  progress.Finish();
-  return chunks;
+  for (size_t c = 0; c < plan.size(); ++c) {
+    const ChunkResult& chunk = chunks[c];
+    if (chunk.summary.index != static_cast<int>(c) ||
+        chunk.first_frame != plan[c].first_frame ||
+        chunk.num_frames != plan[c].num_frames) {
+      return InvalidArgument("chunk result " + std::to_string(c) + " (index " +
+                             std::to_string(chunk.summary.index) + ", frames " +
+                             std::to_string(chunk.first_frame) + " + " +
+                             std::to_string(chunk.num_frames) +
+                             ") is not chunk " + std::to_string(c) +
+                             " of the plan (frames " +
+                             std::to_string(plan[c].first_frame) + " + " +
+                             std::to_string(plan[c].num_frames) + ")");
+    }
+  }
+  return Status::Ok();
+}
+
+// Frame results and times of the chunk stages, every frame's dense cache
+// (from the chunk that owns it).
+void CollectChunks(std::vector<ChunkResult>* chunks, BundlingResult* result,
+                   std::vector<DenseFrame>* dense) {
+  for (ChunkResult& chunk : *chunks) {
+    for (int k = chunk.first_owned; k < chunk.num_frames; ++k) {
+      FrameResult& fr = result->frames[chunk.first_frame + k];
+      fr.num_keypoints = chunk.num_keypoints[k];
+      fr.reason = chunk.frame_reasons[k];
+      (*dense)[chunk.first_frame + k] =
+          std::move(chunk.dense[k - chunk.first_owned]);
+    }
+    chunk.dense.clear();
+    for (int k = 0; k < chunk.num_frames; ++k) {
+      if (!chunk.reasons[k].empty()) {
+        result->frames[chunk.first_frame + k].reason = chunk.reasons[k];
+      }
+    }
+    result->times.features_s += chunk.times.frames_s;
+    result->times.local_matching_s += chunk.times.matching_s;
+    result->times.local_solve_s += chunk.times.solve_s;
+    result->times.depth_timing_s += chunk.times.depth_timing_s;
+    result->chunks.push_back(chunk.summary);
+  }
 }
 
 // Frame results from the final poses; counts the invalid frames.
@@ -101,17 +87,69 @@ void FinishFrames(const std::vector<std::optional<Pose3d>>& poses,
 
 }  // namespace
 
-StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
-                                     const BundlingOptions& options,
-                                     const BundlingRunOptions& run) {
-  std::string error;
-  if (!options.Validate(&error)) return InvalidArgument(error);
+StatusOr<int> NumBundlingFrames(const SequenceReader& reader,
+                                const BundlingRunOptions& run) {
   int num_frames = reader.NumFrames();
   if (run.max_frames > 0) num_frames = std::min(num_frames, run.max_frames);
   if (num_frames <= 0) return DataError("the sequence has no frames");
+  return num_frames;
+}
+
+StatusOr<std::vector<ChunkResult>> RunChunkStages(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames, int first_chunk, int end_chunk,
+    const BundlingRunOptions& run) {
+  std::string error;
+  if (!options.Validate(&error)) return InvalidArgument(error);
+  const std::vector<ChunkRange> plan = PlanChunks(num_frames, options);
+  const int num_chunks = static_cast<int>(plan.size());
+  if (first_chunk < 0 || end_chunk > num_chunks || first_chunk >= end_chunk) {
+    return InvalidArgument(
+        "chunks " + std::to_string(first_chunk) + ":" +
+        std::to_string(end_chunk) + " are not a range of " +
+        "the sequence's chunks 0:" + std::to_string(num_chunks));
+  }
+  const int threads = ResolveNumThreads(options.num_threads);
+  const FrameStage frame_stage(reader, options);
+  const ChunkStage chunk_stage(options, threads);
+  Progress progress("bundling",
+                    plan[end_chunk - 1].first_frame +
+                        plan[end_chunk - 1].num_frames -
+                        plan[first_chunk].first_frame,
+                    run.show_progress);
+  std::vector<ChunkResult> chunks;
+  std::vector<StageFrame> carry;  // frames shared with the previous chunk
+  for (int c = first_chunk; c < end_chunk; ++c) {
+    const int start = plan[c].first_frame, n = plan[c].num_frames;
+    Timer timer;
+    const int num_carried = std::min<int>(carry.size(), n);
+    std::vector<StageFrame> frames =
+        frame_stage.RunRange(start + num_carried, n - num_carried, threads);
+    frames.insert(frames.begin(), std::make_move_iterator(carry.begin()),
+                  std::make_move_iterator(carry.begin() + num_carried));
+    const double frames_s = timer.ElapsedSeconds();
+    carry.assign(frames.end() - std::min(options.chunk_overlap, n),
+                 frames.end());
+    StatusOr<ChunkResult> chunk = chunk_stage.Run(c, start, &frames);
+    if (!chunk.ok()) return chunk.status();
+    chunk->times.frames_s = frames_s;
+    chunks.push_back(std::move(*chunk));
+    progress.Advance(n - num_carried);
+  }
+  progress.Finish();
+  return chunks;
+}
+
+StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
+                                      const BundlingOptions& options,
+                                      int num_frames,
+                                      std::vector<ChunkResult> chunks) {
+  std::string error;
+  if (!options.Validate(&error)) return InvalidArgument(error);
+  BUNDLE_RETURN_IF_ERROR(
+      CheckChunksMatchPlan(chunks, PlanChunks(num_frames, options)));
   const int threads = ResolveNumThreads(options.num_threads);
   Timer total_timer;
-
   BundlingResult result;
   result.frames.resize(num_frames);
   for (int i = 0; i < num_frames; ++i) {
@@ -119,13 +157,11 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
     result.frames[i].timestamp = reader.Frame(i).timestamp;
   }
   std::vector<DenseFrame> dense(num_frames);
-  StatusOr<std::vector<ChunkResult>> chunks = RunChunkStages(
-      reader, options, threads, run.show_progress, &result, &dense);
-  if (!chunks.ok()) return chunks.status();
+  CollectChunks(&chunks, &result, &dense);
 
-  std::vector<Frame> keyframes = TakeKeyframes(&*chunks);
+  std::vector<Frame> keyframes = TakeKeyframes(&chunks);
   StatusOr<GlobalResult> global =
-      GlobalStage(options, threads).Run(*chunks, keyframes);
+      GlobalStage(options, threads).Run(chunks, keyframes);
   if (!global.ok()) return global.status();
   keyframes.clear();
   result.global = global->summary;
@@ -133,10 +169,10 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   result.times.global_solve_s = global->solve_s;
 
   std::vector<std::optional<Pose3d>> poses =
-      PropagatePoses(*chunks, *global, &result.frames);
+      PropagatePoses(chunks, *global, &result.frames);
   Timer refine_timer;
   result.refine =
-      RefinementStage(options, threads).Run(*chunks, *global, &dense, &poses);
+      RefinementStage(options, threads).Run(chunks, *global, &dense, &poses);
   result.times.refine_s = refine_timer.ElapsedSeconds();
 
   FinishFrames(poses, &result);
@@ -144,6 +180,26 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   result.global_initial_poses = std::move(global->initial_poses);
   result.global_problem_frames = std::move(global->problem_frames);
   result.times.total_s = total_timer.ElapsedSeconds();
+  return result;
+}
+
+StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
+                                     const BundlingOptions& options,
+                                     const BundlingRunOptions& run) {
+  std::string error;
+  if (!options.Validate(&error)) return InvalidArgument(error);
+  StatusOr<int> num_frames = NumBundlingFrames(reader, run);
+  if (!num_frames.ok()) return num_frames.status();
+  Timer timer;
+  const int num_chunks =
+      static_cast<int>(PlanChunks(*num_frames, options).size());
+  StatusOr<std::vector<ChunkResult>> chunks =
+      RunChunkStages(reader, options, *num_frames, 0, num_chunks, run);
+  if (!chunks.ok()) return chunks.status();
+  const double chunk_s = timer.ElapsedSeconds();
+  StatusOr<BundlingResult> result =
+      BundleChunks(reader, options, *num_frames, std::move(*chunks));
+  if (result.ok()) result->times.total_s += chunk_s;
   return result;
 }
 

@@ -27,6 +27,7 @@
 
 #include "libbundle/bundling/bundling_options.h"
 #include "libbundle/bundling/bundling_summary.h"
+#include "libbundle/bundling/chunk_stage.h"
 #include "libbundle/geometry/pose.h"
 #include "libbundle/io/sequence.h"
 #include "libbundle/util/status.h"
@@ -57,11 +58,37 @@ struct BundlingRunOptions {
   bool show_progress = true;
 };
 
-// Runs the whole hierarchy. InvalidArgument for invalid options, DataError
-// for an empty sequence; per-frame problems are reported in the result.
+// Runs the whole hierarchy: RunChunkStages over every chunk, then
+// BundleChunks. InvalidArgument for invalid options, DataError for an empty
+// sequence; per-frame problems are reported in the result.
 StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
                                      const BundlingOptions& options,
                                      const BundlingRunOptions& run = {});
+
+// The frames RunBundling uses of `reader` (run.max_frames), or DataError for
+// none.
+StatusOr<int> NumBundlingFrames(const SequenceReader& reader,
+                                const BundlingRunOptions& run);
+
+// The frame and chunk stages for chunks [first_chunk, end_chunk) of
+// PlanChunks(num_frames, options), in order; frames shared by consecutive
+// chunks are read once and each chunk gets them as the frame stage gave them,
+// so the result of a chunk is the same whichever range it is run in (the
+// shards of `reconstruct --chunks`). InvalidArgument for invalid options or
+// a range outside the plan.
+StatusOr<std::vector<ChunkResult>> RunChunkStages(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames, int first_chunk, int end_chunk,
+    const BundlingRunOptions& run = {});
+
+// The rest of the hierarchy over the results of every chunk of
+// PlanChunks(num_frames, options) (in order, e.g. read back from shards):
+// global stage, propagation, refinement. InvalidArgument when the chunks do
+// not match the plan.
+StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
+                                      const BundlingOptions& options,
+                                      int num_frames,
+                                      std::vector<ChunkResult> chunks);
 
 }  // namespace bundle
 

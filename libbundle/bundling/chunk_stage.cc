@@ -70,9 +70,14 @@ class ChunkRun {
     summary.last_frame = first_frame + n_ - 1;
     result_.first_frame = first_frame;
     result_.num_frames = n_;
+    result_.first_owned = index == 0 ? 0 : std::min(options.chunk_overlap, n_);
     for (int k = 0; k < n_; ++k) {
       placeable_[k] = IsPlaceable(slots_[k], options_);
       if (placeable_[k]) frames_[k] = slots_[k].frame;
+      result_.num_keypoints.push_back(
+          static_cast<int>(slots_[k].frame.keypoints.size()));
+      result_.frame_reasons.push_back(slots_[k].usable ? std::string()
+                                                       : slots_[k].reason);
     }
   }
 
@@ -86,6 +91,9 @@ class ChunkRun {
     SolveLocal();
     Select();
     MakeKeyframe();
+    for (int k = result_.first_owned; k < n_; ++k) {
+      result_.dense.push_back(std::move(slots_[k].frame.dense));
+    }
     result_.times.solve_s = timer.ElapsedSeconds();
     return std::move(result_);
   }
@@ -213,9 +221,8 @@ void ChunkRun::Chain() {
 }
 
 // The chained poses give the camera motion around each frame; its
-// keypoints' points and dense cache move to its colour time (depth_timing.h;
-// a carried frame is already there) and the correspondences are re-read
-// from the moved keypoints.
+// keypoints' points and dense cache move to its colour time (depth_timing.h)
+// and the correspondences are re-read from the moved keypoints.
 void ChunkRun::CompensateDepthTime() {
   const DepthTimingOptions& timing = options_.front_end.frames.depth_timing;
   if (!timing.compensate) return;

@@ -55,6 +55,7 @@ std::vector<ChunkRange> PlanChunks(int num_frames,
 bool IsPlaceable(const StageFrame& frame, const BundlingOptions& options);
 
 struct ChunkTimes {
+  double frames_s = 0.0;    // the frame stage of its own frames (the caller's)
   double matching_s = 0.0;  // step 1
   // Steps 2-6 (chaining, ICP fallback, depth timing, solve, verification,
   // keyframe merge).
@@ -79,6 +80,17 @@ struct ChunkResult {
   // Per local frame: why a frame the chunk could have placed was not;
   // empty when placed or not placeable.
   std::vector<std::string> reasons;
+  // Frames [first_owned, num_frames) are the chunk's own; the earlier ones
+  // it shares with the previous chunk, which reports them (0 for chunk 0,
+  // else bundling.chunk_overlap).
+  int first_owned = 0;
+  // Per local frame, from the frame stage: keypoints with depth, and why
+  // the frame is not usable ("" when it is).
+  std::vector<int> num_keypoints;
+  std::vector<std::string> frame_reasons;
+  // The dense caches of the own frames (frame first_owned + q at q), at the
+  // colour time (the refinement's dense terms).
+  std::vector<DenseFrame> dense;
   ChunkTimes times;
 };
 
@@ -88,12 +100,12 @@ class ChunkStage {
   ChunkStage(const BundlingOptions& options, int num_threads)
       : options_(options), num_threads_(num_threads) {}
 
-  // Runs steps 1-6 over *frames, the chunk's frames from the frame stage
-  // (chunk number `index`, starting at sequence frame `first_frame`).
-  // *frames is updated in place: after depth timing the frames' keypoints
-  // and dense caches are at the colour time. InvalidArgument for
-  // inconsistent frames (descriptor types); everything else about a frame is
-  // in the result.
+  // Runs steps 1-6 over *frames, the chunk's frames as the frame stage gave
+  // them (chunk number `index`, starting at sequence frame `first_frame`).
+  // The result depends on these frames alone, not on other chunks, so
+  // chunks can run in any process. *frames is consumed (their dense caches
+  // move into the result). InvalidArgument for inconsistent frames
+  // (descriptor types); everything else about a frame is in the result.
   StatusOr<ChunkResult> Run(int index, int first_frame,
                             std::vector<StageFrame>* frames) const;
 

@@ -32,3 +32,6 @@ target_sources(test_apps_front_end_config_test PRIVATE
 bundle_add_test(SOURCE tracking_config_test.cc DEPS Bundle::tracking Bundle::io)
 target_sources(test_apps_tracking_config_test PRIVATE
   ${PROJECT_SOURCE_DIR}/apps/tracking_config.cc)
+bundle_add_test(SOURCE reconstruct_shards_test.cc DEPS Bundle::util
+  ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
+add_dependencies(test_apps_reconstruct_shards_test bundlekit)

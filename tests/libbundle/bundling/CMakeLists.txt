@@ -12,3 +12,6 @@ bundle_add_test(SOURCE chunk_stage_test.cc DEPS bundle_testing_bundling)
 bundle_add_test(SOURCE global_stage_test.cc DEPS bundle_testing_bundling)
 bundle_add_test(SOURCE propagation_test.cc DEPS Bundle::bundling)
 bundle_add_test(SOURCE refinement_stage_test.cc DEPS bundle_testing_bundling)
+bundle_add_test(SOURCE chunk_shard_test.cc DEPS bundle_testing_bundling)
+bundle_add_test(SOURCE sharded_bundling_test.cc DEPS bundle_testing_bundling
+  TIMEOUT 300)

@@ -1,0 +1,91 @@
+// A bundling from chunk results computed in pieces (shards written to bytes
+// and read back) is bit-identical to the one-process RunBundling.
+#include <memory>
+
+#include <gtest/gtest.h>
+
+#include "libbundle/bundling/bundler.h"
+#include "libbundle/bundling/chunk_shard.h"
+#include "tests/testing/bundling.h"
+
+namespace bundle {
+namespace {
+
+StatusOr<BundlingResult> BundleFromShards(
+    const SequenceReader& reader, const BundlingOptions& options,
+    const std::vector<std::pair<int, int>>& ranges) {
+  const int num_frames = reader.NumFrames();
+  std::vector<ChunkResult> chunks;
+  for (const auto& [a, b] : ranges) {
+    StatusOr<std::vector<ChunkResult>> part =
+        RunChunkStages(reader, options, num_frames, a, b, {0, false});
+    if (!part.ok()) return part.status();
+    ChunkShard shard;
+    shard.total_chunks = ranges.back().second;
+    shard.first_chunk = a;
+    shard.chunks = std::move(*part);
+    StatusOr<ChunkShard> read =
+        DeserializeChunkShard(SerializeChunkShard(shard), "shard");
+    if (!read.ok()) return read.status();
+    for (ChunkResult& c : read->chunks) chunks.push_back(std::move(c));
+  }
+  return BundleChunks(reader, options, num_frames, std::move(chunks));
+}
+
+void ExpectSamePoses(const BundlingResult& a, const BundlingResult& b) {
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (size_t f = 0; f < a.frames.size(); ++f) {
+    ASSERT_EQ(a.frames[f].valid, b.frames[f].valid) << f;
+    EXPECT_EQ(a.frames[f].reason, b.frames[f].reason) << f;
+    EXPECT_EQ(a.frames[f].num_keypoints, b.frames[f].num_keypoints) << f;
+    EXPECT_EQ(a.frames[f].world_from_cam.translation(),
+              b.frames[f].world_from_cam.translation())
+        << f;
+    EXPECT_EQ(a.frames[f].world_from_cam.rotation().coeffs(),
+              b.frames[f].world_from_cam.rotation().coeffs())
+        << f;
+  }
+  EXPECT_EQ(a.refine.num_dense_pairs, b.refine.num_dense_pairs);
+  EXPECT_EQ(a.global.num_sparse, b.global.num_sparse);
+}
+
+TEST(ShardedBundling, TwoAndThreeShardsEqualTheOneProcessRun) {
+  // Depth late by the synthetic default, so the overlap frames go through
+  // depth-time compensation in each chunk; one frame without texture.
+  const std::unique_ptr<SyntheticSequence> sequence =
+      testing::SmallSyntheticSequence(31, /*noise=*/true);
+  const testing::EditedReader reader = testing::BlankColor(&*sequence, 14, 14);
+  const BundlingOptions options = testing::SmallBundlingOptions();
+  const StatusOr<BundlingResult> one = RunBundling(reader, options, {0, false});
+  ASSERT_TRUE(one.ok()) << one.status().message();
+  ASSERT_EQ(one->chunks.size(), 3u);
+  const StatusOr<BundlingResult> two =
+      BundleFromShards(reader, options, {{0, 1}, {1, 3}});
+  ASSERT_TRUE(two.ok()) << two.status().message();
+  ExpectSamePoses(*one, *two);
+  const StatusOr<BundlingResult> three =
+      BundleFromShards(reader, options, {{0, 1}, {1, 2}, {2, 3}});
+  ASSERT_TRUE(three.ok()) << three.status().message();
+  ExpectSamePoses(*one, *three);
+}
+
+TEST(ShardedBundling, ChunksThatDoNotMatchThePlanAreRefused) {
+  const std::unique_ptr<SyntheticSequence> sequence =
+      testing::SmallSyntheticSequence(21);
+  const BundlingOptions options = testing::SmallBundlingOptions();
+  StatusOr<std::vector<ChunkResult>> chunks =
+      RunChunkStages(*sequence, options, 21, 0, 2, {0, false});
+  ASSERT_TRUE(chunks.ok());
+  std::vector<ChunkResult> one_missing;
+  one_missing.push_back((*chunks)[0]);
+  const StatusOr<BundlingResult> missing =
+      BundleChunks(*sequence, options, 21, std::move(one_missing));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), StatusCode::kInvalidArgument);
+  // A plan of 31 frames has 3 chunks.
+  EXPECT_FALSE(BundleChunks(*sequence, options, 31, *chunks).ok());
+  EXPECT_FALSE(RunChunkStages(*sequence, options, 21, 1, 3, {0, false}).ok());
+}
+
+}  // namespace
+}  // namespace bundle
