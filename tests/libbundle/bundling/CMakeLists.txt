@@ -15,3 +15,4 @@ bundle_add_test(SOURCE refinement_stage_test.cc DEPS bundle_testing_bundling)
 bundle_add_test(SOURCE chunk_shard_test.cc DEPS bundle_testing_bundling)
 bundle_add_test(SOURCE sharded_bundling_test.cc DEPS bundle_testing_bundling
   TIMEOUT 300)
+bundle_add_benchmark(SOURCE stages_benchmark.cc DEPS bundle_testing_bundling)
