@@ -9,6 +9,7 @@
 #include "libbundle/bundling/global_stage.h"
 #include "libbundle/bundling/propagation.h"
 #include "libbundle/bundling/refinement_stage.h"
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/progress.h"
 #include "libbundle/util/timer.h"
@@ -120,6 +121,8 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
   std::vector<ChunkResult> chunks;
   std::vector<StageFrame> carry;  // frames shared with the previous chunk
   for (int c = first_chunk; c < end_chunk; ++c) {
+    BUNDLE_RETURN_IF_ERROR(
+        CheckInterrupt("before chunk " + std::to_string(c) + " of bundling"));
     const int start = plan[c].first_frame, n = plan[c].num_frames;
     Timer timer;
     const int num_carried = std::min<int>(carry.size(), n);
@@ -159,6 +162,7 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   std::vector<DenseFrame> dense(num_frames);
   CollectChunks(&chunks, &result, &dense);
 
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt("before the global stage"));
   std::vector<Frame> keyframes = TakeKeyframes(&chunks);
   StatusOr<GlobalResult> global =
       GlobalStage(options, threads).Run(chunks, keyframes);
@@ -168,6 +172,7 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   result.times.global_matching_s = global->matching_s;
   result.times.global_solve_s = global->solve_s;
 
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt("before the refinement"));
   std::vector<std::optional<Pose3d>> poses =
       PropagatePoses(chunks, *global, &result.frames);
   Timer refine_timer;

@@ -60,7 +60,9 @@ struct BundlingRunOptions {
 
 // Runs the whole hierarchy: RunChunkStages over every chunk, then
 // BundleChunks. InvalidArgument for invalid options, DataError for an empty
-// sequence; per-frame problems are reported in the result.
+// sequence, Cancelled after SIGINT/SIGTERM (util/interrupt.h; checked
+// before each chunk and each later stage); per-frame problems are reported
+// in the result.
 StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
                                      const BundlingOptions& options,
                                      const BundlingRunOptions& run = {});

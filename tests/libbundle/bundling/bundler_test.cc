@@ -1,13 +1,15 @@
 #include "libbundle/bundling/bundler.h"
-#include "libbundle/bundling/level_solve.h"
 
+#include <csignal>
 #include <memory>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "libbundle/bundling/level_solve.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/synth/synthetic_sequence.h"
+#include "libbundle/util/interrupt.h"
 #include "tests/testing/bundling.h"
 
 namespace bundle {
@@ -250,6 +252,25 @@ TEST(MaxPairResiduals, LargestDistancePerPair) {
   const auto residuals = MaxPairResiduals(problem);
   ASSERT_EQ(residuals.size(), 1u);
   EXPECT_NEAR(residuals.at({0, 1}), 0.1, 1e-12);
+}
+
+}  // namespace
+}  // namespace bundle
+
+namespace bundle {
+namespace {
+
+TEST(Bundler, StopsWithCancelledAfterASignal) {
+  const std::unique_ptr<SyntheticSequence> sequence = MakeSequence(12);
+  SetInterruptSignalForTesting(SIGTERM);
+  const StatusOr<BundlingResult> result =
+      RunBundling(*sequence, TestOptions(), {0, false});
+  SetInterruptSignalForTesting(0);
+  ASSERT_FALSE(result.ok());
+  EXPECT_EQ(result.status().code(), StatusCode::kCancelled);
+  EXPECT_NE(result.status().message().find("before chunk 0 of bundling"),
+            std::string::npos)
+      << result.status().message();
 }
 
 }  // namespace
