@@ -1,7 +1,11 @@
 #include "solvers/expression.h"
 
 #include <cctype>
+#include <cstdio>
 #include <cstdlib>
+#include <functional>
+
+#include <glog/logging.h>
 
 namespace bundle {
 
@@ -58,13 +62,7 @@ class ExpressionParser {
     node.right = right;
     node.value = value;
     node.index = index;
-    node.constant = op != Op::kParameter;
-    if (left >= 0) node.constant = node.constant && out_->nodes_[left].constant;
-    if (right >= 0) {
-      node.constant = node.constant && out_->nodes_[right].constant;
-    }
-    out_->nodes_.push_back(node);
-    return static_cast<int>(out_->nodes_.size()) - 1;
+    return out_->AddNode(node);
   }
 
   Status ParseExpr(int* id) {
@@ -216,11 +214,309 @@ class ExpressionParser {
   size_t pos_ = 0;
 };
 
+int Expression::AddNode(Node node) {
+  node.constant = node.op != Op::kParameter;
+  if (node.left >= 0)
+    node.constant = node.constant && nodes_[node.left].constant;
+  if (node.right >= 0) {
+    node.constant = node.constant && nodes_[node.right].constant;
+  }
+  nodes_.push_back(node);
+  return static_cast<int>(nodes_.size()) - 1;
+}
+
+// Builds d/d(parameter) into a copy of the expression's nodes (the original
+// nodes stay valid as sub-expressions of the derivative).
+class ExpressionDifferentiator {
+ public:
+  using Op = Expression::Op;
+
+  ExpressionDifferentiator(const Expression& f, int parameter)
+      : out_(f), parameter_(parameter), memo_(f.nodes_.size(), -1) {}
+
+  Expression Run() {
+    out_.root_ = Derive(out_.root_);
+    return std::move(out_);
+  }
+
+ private:
+  const Expression::Node& node(int id) const { return out_.nodes_[id]; }
+  bool IsNumber(int id, double value) const {
+    return node(id).op == Op::kNumber && node(id).value == value;
+  }
+  bool IsNumber(int id) const { return node(id).op == Op::kNumber; }
+
+  int Number(double value) {
+    Expression::Node n;
+    n.op = Op::kNumber;
+    n.value = value;
+    return out_.AddNode(n);
+  }
+  int Unary(Op op, int a) {
+    if (op == Op::kNegate && node(a).op == Op::kNegate) return node(a).left;
+    Expression::Node n;
+    n.op = op;
+    n.left = a;
+    const int id = out_.AddNode(n);
+    return IsNumber(a) ? Fold(id) : id;
+  }
+  int Binary(Op op, int a, int b) {
+    switch (op) {
+      case Op::kAdd:
+        if (IsNumber(a, 0.0)) return b;
+        if (IsNumber(b, 0.0)) return a;
+        if (node(b).op == Op::kNegate) {
+          return Binary(Op::kSubtract, a, node(b).left);
+        }
+        break;
+      case Op::kSubtract:
+        if (IsNumber(b, 0.0)) return a;
+        if (IsNumber(a, 0.0)) return Unary(Op::kNegate, b);
+        if (node(b).op == Op::kNegate) return Binary(Op::kAdd, a, node(b).left);
+        break;
+      case Op::kMultiply:
+        if (IsNumber(a, 0.0) || IsNumber(b, 0.0)) return Number(0.0);
+        if (IsNumber(a, 1.0)) return b;
+        if (IsNumber(b, 1.0)) return a;
+        if (IsNumber(a, -1.0)) return Unary(Op::kNegate, b);
+        if (IsNumber(b, -1.0)) return Unary(Op::kNegate, a);
+        break;
+      case Op::kDivide:
+        if (IsNumber(a, 0.0)) return Number(0.0);
+        if (IsNumber(b, 1.0)) return a;
+        break;
+      case Op::kPower:
+        if (IsNumber(b, 1.0)) return a;
+        if (IsNumber(b, 0.0)) return Number(1.0);
+        break;
+      default:
+        break;
+    }
+    Expression::Node n;
+    n.op = op;
+    n.left = a;
+    n.right = b;
+    const int id = out_.AddNode(n);
+    return IsNumber(a) && IsNumber(b) ? Fold(id) : id;
+  }
+  // Replaces a node over numbers by its value.
+  int Fold(int id) {
+    const double value = out_.EvaluateNode<double>(id, nullptr, nullptr);
+    out_.nodes_.pop_back();
+    return Number(value);
+  }
+
+  int Derive(int id) {
+    if (id < static_cast<int>(memo_.size()) && memo_[id] >= 0) {
+      return memo_[id];
+    }
+    const Expression::Node n = node(id);
+    int d = -1;
+    if (n.constant) {
+      d = Number(0.0);
+    } else {
+      switch (n.op) {
+        case Op::kNumber:
+        case Op::kVariable:
+          d = Number(0.0);
+          break;
+        case Op::kParameter:
+          d = Number(n.index == parameter_ ? 1.0 : 0.0);
+          break;
+        case Op::kNegate:
+          d = Unary(Op::kNegate, Derive(n.left));
+          break;
+        case Op::kAdd:
+        case Op::kSubtract:
+          d = Binary(n.op, Derive(n.left), Derive(n.right));
+          break;
+        case Op::kMultiply:
+          d = Binary(Op::kAdd, Binary(Op::kMultiply, Derive(n.left), n.right),
+                     Binary(Op::kMultiply, n.left, Derive(n.right)));
+          break;
+        case Op::kDivide: {
+          // (u/v)' = u'/v - u v' / v^2
+          const int u_prime = Binary(Op::kDivide, Derive(n.left), n.right);
+          const int v_prime = Derive(n.right);
+          d = Binary(Op::kSubtract, u_prime,
+                     Binary(Op::kDivide, Binary(Op::kMultiply, n.left, v_prime),
+                            Binary(Op::kMultiply, n.right, n.right)));
+          break;
+        }
+        case Op::kPower:
+          if (node(n.right).constant) {
+            // e u^(e-1) u'
+            const int e_minus_one = Binary(Op::kSubtract, n.right, Number(1.0));
+            d = Binary(Op::kMultiply,
+                       Binary(Op::kMultiply, n.right,
+                              Binary(Op::kPower, n.left, e_minus_one)),
+                       Derive(n.left));
+          } else {
+            // u^v (v' log u + v u' / u)
+            const int log_u = Unary(Op::kLog, n.left);
+            const int inner = Binary(
+                Op::kAdd, Binary(Op::kMultiply, Derive(n.right), log_u),
+                Binary(Op::kDivide,
+                       Binary(Op::kMultiply, n.right, Derive(n.left)), n.left));
+            d = Binary(Op::kMultiply, id, inner);
+          }
+          break;
+        case Op::kExp:
+          d = Binary(Op::kMultiply, id, Derive(n.left));
+          break;
+        case Op::kLog:
+          d = Binary(Op::kDivide, Derive(n.left), n.left);
+          break;
+        case Op::kLog10:
+          d = Binary(Op::kDivide, Derive(n.left),
+                     Binary(Op::kMultiply, n.left, Number(std::log(10.0))));
+          break;
+        case Op::kSqrt:
+          d = Binary(Op::kDivide, Derive(n.left),
+                     Binary(Op::kMultiply, Number(2.0), id));
+          break;
+        case Op::kSin:
+          d = Binary(Op::kMultiply, Unary(Op::kCos, n.left), Derive(n.left));
+          break;
+        case Op::kCos:
+          d = Unary(Op::kNegate, Binary(Op::kMultiply, Unary(Op::kSin, n.left),
+                                        Derive(n.left)));
+          break;
+        case Op::kTan: {
+          const int c = Unary(Op::kCos, n.left);
+          d = Binary(Op::kDivide, Derive(n.left), Binary(Op::kMultiply, c, c));
+          break;
+        }
+        case Op::kAtan:
+          d = Binary(Op::kDivide, Derive(n.left),
+                     Binary(Op::kAdd, Number(1.0),
+                            Binary(Op::kMultiply, n.left, n.left)));
+          break;
+      }
+    }
+    if (id < static_cast<int>(memo_.size())) memo_[id] = d;
+    return d;
+  }
+
+  Expression out_;
+  int parameter_;
+  std::vector<int> memo_;  // original node -> its derivative node
+};
+
+Expression Expression::Derivative(int parameter) const {
+  CHECK(parameter >= 0 && parameter < num_parameters_)
+      << "parameter " << parameter << " of " << num_parameters_;
+  Expression d = ExpressionDifferentiator(*this, parameter).Run();
+  // Keep only the nodes the derivative reaches (the copy of the original
+  // tree is mostly garbage after differentiation).
+  Expression compact;
+  compact.num_parameters_ = num_parameters_;
+  std::vector<int> remap(d.nodes_.size(), -1);
+  std::vector<char> seen(d.nodes_.size(), 0);
+  // Post-order so children come first.
+  std::vector<std::pair<int, bool>> work = {{d.root_, false}};
+  while (!work.empty()) {
+    auto [id, expanded] = work.back();
+    work.pop_back();
+    if (expanded) {
+      if (remap[id] >= 0) continue;
+      Node n = d.nodes_[id];
+      if (n.left >= 0) n.left = remap[n.left];
+      if (n.right >= 0) n.right = remap[n.right];
+      remap[id] = compact.AddNode(n);
+      continue;
+    }
+    if (seen[id]) continue;
+    seen[id] = 1;
+    work.push_back({id, true});
+    if (d.nodes_[id].right >= 0) work.push_back({d.nodes_[id].right, false});
+    if (d.nodes_[id].left >= 0) work.push_back({d.nodes_[id].left, false});
+  }
+  compact.root_ = remap[d.root_];
+  return compact;
+}
+
+int Expression::NumNodes() const {
+  std::vector<char> seen(nodes_.size(), 0);
+  std::vector<int> stack = {root_};
+  int count = 0;
+  while (!stack.empty()) {
+    const int id = stack.back();
+    stack.pop_back();
+    if (id < 0 || seen[id]) continue;
+    seen[id] = 1;
+    ++count;
+    stack.push_back(nodes_[id].left);
+    stack.push_back(nodes_[id].right);
+  }
+  return count;
+}
+
+std::string Expression::ToString(
+    const std::vector<std::string>& parameters,
+    const std::vector<std::string>& variables) const {
+  std::function<std::string(int)> text = [&](int id) -> std::string {
+    const Node& n = nodes_[id];
+    auto binary = [&](const char* op) {
+      return "(" + text(n.left) + " " + op + " " + text(n.right) + ")";
+    };
+    auto call = [&](const char* f) {
+      return std::string(f) + "(" + text(n.left) + ")";
+    };
+    switch (n.op) {
+      case Op::kNumber: {
+        char buffer[32];
+        std::snprintf(buffer, sizeof(buffer), "%.17g", n.value);
+        return buffer;
+      }
+      case Op::kParameter:
+        return n.index < static_cast<int>(parameters.size())
+                   ? parameters[n.index]
+                   : "p" + std::to_string(n.index);
+      case Op::kVariable:
+        return n.index < static_cast<int>(variables.size())
+                   ? variables[n.index]
+                   : "v" + std::to_string(n.index);
+      case Op::kNegate:
+        return "(-" + text(n.left) + ")";
+      case Op::kAdd:
+        return binary("+");
+      case Op::kSubtract:
+        return binary("-");
+      case Op::kMultiply:
+        return binary("*");
+      case Op::kDivide:
+        return binary("/");
+      case Op::kPower:
+        return binary("**");
+      case Op::kExp:
+        return call("exp");
+      case Op::kLog:
+        return call("log");
+      case Op::kLog10:
+        return call("log10");
+      case Op::kSqrt:
+        return call("sqrt");
+      case Op::kSin:
+        return call("sin");
+      case Op::kCos:
+        return call("cos");
+      case Op::kTan:
+        return call("tan");
+      case Op::kAtan:
+        return call("atan");
+    }
+    return "?";
+  };
+  return text(root_);
+}
+
 StatusOr<Expression> Expression::Parse(
     const std::string& text, const std::vector<std::string>& parameters,
     const std::vector<std::string>& variables,
     const std::map<std::string, double>& constants) {
   Expression expression;
+  expression.num_parameters_ = static_cast<int>(parameters.size());
   ExpressionParser parser(text, parameters, variables, constants, &expression);
   BUNDLE_RETURN_IF_ERROR(parser.Run());
   return expression;

@@ -46,6 +46,22 @@ class Expression {
   // Whether the value depends on any parameter.
   bool DependsOnParameters() const { return !nodes_[root_].constant; }
 
+  // Symbolic differentiation: d(this)/d(parameter `parameter`) as a new
+  // expression over the same parameter and variable slots, built by the
+  // chain rule on the syntax tree and simplified as it is built: operations
+  // on numbers are folded, x + 0, x - 0, x * 1, x / 1, x ** 1 give x, x * 0
+  // and 0 / x give 0, x ** 0 gives 1, -(-x) gives x, x + (-y) gives x - y
+  // and x - (-y) gives x + y. A power with an
+  // exponent free of parameters uses e x**(e-1) x', any other
+  // x**y (y' log x + y x' / x). CHECK-fails on a parameter out of range.
+  Expression Derivative(int parameter) const;
+  // Nodes reachable from the root (the size of the simplified tree).
+  int NumNodes() const;
+  // Fully bracketed text, e.g. "(b1 * exp((-(b2 * x))))", with the slot
+  // names given (p0.. / v0.. for missing names).
+  std::string ToString(const std::vector<std::string>& parameters = {},
+                       const std::vector<std::string>& variables = {}) const;
+
  private:
   enum class Op {
     kNumber,
@@ -75,6 +91,10 @@ class Expression {
     bool constant = true;  // independent of the parameters
   };
   friend class ExpressionParser;
+  friend class ExpressionDifferentiator;
+
+  // Appends `node` with its `constant` flag from its op and children.
+  int AddNode(Node node);
 
   template <typename T>
   T EvaluateNode(int id, const T* p, const double* v) const {
@@ -138,6 +158,7 @@ class Expression {
 
   std::vector<Node> nodes_;
   int root_ = -1;
+  int num_parameters_ = 0;  // parameter slots named at Parse
 };
 
 }  // namespace bundle

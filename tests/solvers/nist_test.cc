@@ -37,6 +37,34 @@ TEST(Expression, ParsesNistSyntaxAndEvaluatesOnJets) {
   EXPECT_DOUBLE_EQ(jet.v[0], -8.0);
 }
 
+TEST(Expression, SymbolicDerivativeFoldsConstants) {
+  auto e = Expression::Parse("b1*exp[-b2*x] + 3*b2**2 + 2*3 + x/b1",
+                             {"b1", "b2"}, {"x"});
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  const Expression d1 = e->Derivative(0);
+  const Expression d2 = e->Derivative(1);
+  // d/db1 = exp(-b2 x) - x / b1^2; the constant 2*3 and 3*b2**2 vanish.
+  EXPECT_EQ(d1.ToString({"b1", "b2"}, {"x"}),
+            "(exp(((-b2) * x)) - (x / (b1 * b1)))");
+  const double b[2] = {1.7, 0.3};
+  const double x = 2.5;
+  EXPECT_NEAR(d1.Evaluate<double>(b, &x),
+              std::exp(-0.3 * 2.5) - 2.5 / (1.7 * 1.7), 1e-14);
+  EXPECT_NEAR(d2.Evaluate<double>(b, &x),
+              -1.7 * 2.5 * std::exp(-0.3 * 2.5) + 6.0 * 0.3, 1e-14);
+  // A derivative of a parameter-free expression is the number 0.
+  auto constant = Expression::Parse("2*x + 3", {"b1"}, {"x"});
+  ASSERT_TRUE(constant.ok());
+  EXPECT_EQ(constant->Derivative(0).ToString(), "0");
+  EXPECT_EQ(constant->Derivative(0).NumNodes(), 1);
+  // Numbers fold: d/db1 (b1 * (2 + 3)) = 5.
+  auto product = Expression::Parse("b1*(2+3)", {"b1"}, {});
+  ASSERT_TRUE(product.ok());
+  EXPECT_EQ(product->Derivative(0).ToString(), "(2 + 3)")
+      << "the parsed tree is not folded, only what the derivative builds";
+  EXPECT_EQ(product->Derivative(0).Derivative(0).ToString(), "0");
+}
+
 TEST(Expression, ErrorsNameTheProblem) {
   auto unknown = Expression::Parse("b1*z", {"b1"}, {"x"});
   ASSERT_FALSE(unknown.ok());
