@@ -449,13 +449,19 @@ bool NllsEvaluator::Linearize(double* cost, Eigen::VectorXd* gradient,
 void NllsEvaluator::MultiplyJtJ(const WeightedJacobian& jacobian,
                                 const double* x, double* y) const {
   products_.assign(num_residuals_, 0.0);
-  // v_k = J_k x, per residual block.
+  MultiplyJ(jacobian, x, products_.data());
+  MultiplyJt(jacobian, products_.data(), y);
+}
+
+void NllsEvaluator::MultiplyJ(const WeightedJacobian& jacobian, const double* x,
+                              double* y) const {
+  // y_k = J_k x, per residual block.
   ParallelFor(0, NumChunks(), ChunkThreads(), [&](int64_t chunk) {
     for (int64_t k = chunk_begin_[chunk]; k < chunk_begin_[chunk + 1]; ++k) {
       const auto& term = problem_->residual_block(static_cast<int>(k));
       const int m = term.term->NumResiduals();
-      Eigen::Map<Eigen::VectorXd> v(
-          products_.data() + layout_[k].residual_offset, m);
+      Eigen::Map<Eigen::VectorXd> v(y + layout_[k].residual_offset, m);
+      v.setZero();
       const double* J = jacobian.values.data() + layout_[k].jacobian_offset;
       for (int b : term.blocks) {
         const int var = variable_[b];
@@ -468,6 +474,10 @@ void NllsEvaluator::MultiplyJtJ(const WeightedJacobian& jacobian,
       }
     }
   });
+}
+
+void NllsEvaluator::MultiplyJt(const WeightedJacobian& jacobian,
+                               const double* v, double* y) const {
   // y_b = sum_k J_kb^T v_k, gathered per variable block in term order.
   ParallelFor(0, NumVariableBlocks(), BlockThreads(), [&](int64_t var) {
     const int t = structure_.block_size(var);
@@ -478,10 +488,35 @@ void NllsEvaluator::MultiplyJtJ(const WeightedJacobian& jacobian,
       y_b.noalias() +=
           Eigen::Map<const MatrixRM>(jacobian.values.data() + offset, m, t)
               .transpose() *
-          Eigen::Map<const Eigen::VectorXd>(
-              products_.data() + layout_[k].residual_offset, m);
+          Eigen::Map<const Eigen::VectorXd>(v + layout_[k].residual_offset, m);
     }
   });
+}
+
+bool NllsEvaluator::Residuals(Eigen::VectorXd* residuals) const {
+  residuals->resize(num_residuals_);
+  const int64_t num_chunks = NumChunks();
+  std::vector<char> ok(num_chunks, 1);
+  ParallelFor(0, num_chunks, ChunkThreads(), [&](int64_t chunk) {
+    std::vector<const double*> parameters(max_blocks_per_term_);
+    for (int64_t k = chunk_begin_[chunk]; k < chunk_begin_[chunk + 1]; ++k) {
+      const auto& term = problem_->residual_block(static_cast<int>(k));
+      for (size_t b = 0; b < term.blocks.size(); ++b) {
+        parameters[b] = problem_->parameter_block(term.blocks[b]).values;
+      }
+      double* r = residuals->data() + layout_[k].residual_offset;
+      if (!term.term->Evaluate(parameters.data(), r, nullptr)) {
+        ok[chunk] = 0;
+        return;
+      }
+      const double sqrt_w = std::sqrt(term.weight);
+      for (int i = 0; i < term.term->NumResiduals(); ++i) r[i] *= sqrt_w;
+    }
+  });
+  for (char c : ok) {
+    if (!c) return false;
+  }
+  return residuals->allFinite();
 }
 
 std::vector<double> NllsEvaluator::GetState() const {

@@ -65,6 +65,19 @@ class NllsEvaluator {
   // y = J^T J x with a Jacobian from Linearize (deterministic, parallel).
   void MultiplyJtJ(const WeightedJacobian& jacobian, const double* x,
                    double* y) const;
+  // Number of residual rows (the size of Residuals and of J x).
+  int64_t NumResiduals() const { return num_residuals_; }
+  // The weighted residuals sqrt(w_k) r_k at the current parameter values,
+  // stacked in block order, robust losses ignored (the plain least-squares
+  // residual vector whose Jacobian Linearize stores for a problem without
+  // robust losses); false when a term fails or a value is not finite.
+  bool Residuals(Eigen::VectorXd* residuals) const;
+  // y = J x (size NumResiduals) and y = J^T v (size NumEffectiveParameters)
+  // with a Jacobian from Linearize.
+  void MultiplyJ(const WeightedJacobian& jacobian, const double* x,
+                 double* y) const;
+  void MultiplyJt(const WeightedJacobian& jacobian, const double* v,
+                  double* y) const;
 
   // The values of the variable blocks, concatenated.
   std::vector<double> GetState() const;

@@ -62,6 +62,17 @@ class ResidualTerm {
   // numerical failure.
   virtual bool Evaluate(const double* const* parameters, double* residuals,
                         double* const* jacobians) const = 0;
+  // Second derivatives of the residuals for Newton's method, when the term
+  // has them (terms on blocks without manifolds only): `hessians` is
+  // NumResiduals() x n x n, n the summed size of the term's blocks in block
+  // order, hessians[(i * n + a) * n + b] = d^2 r_i / dx_a dx_b. false (the
+  // default): the term has none, and Newton differentiates gradients.
+  virtual bool EvaluateResidualHessians(const double* const* parameters,
+                                        double* hessians) const {
+    (void)parameters;
+    (void)hessians;
+    return false;
+  }
   // An equal ceres::CostFunction over the ambient parameters (caller owns),
   // or nullptr when the term has none (the Ceres backend then refuses).
   virtual ceres::CostFunction* CreateCeresCostFunction() const {

@@ -16,6 +16,10 @@ StatusOr<std::unique_ptr<NllsSolver>> CreateSolver(
       return internal::CreateLbfgsSolver(options);
     case SolverType::kCeres:
       return internal::CreateCeresSolver(options);
+    case SolverType::kGradientDescent:
+    case SolverType::kNewton:
+    case SolverType::kBfgs:
+      return internal::CreateLineSearchSolver(options);
   }
   return InvalidArgument("solver.type: unknown value");
 }

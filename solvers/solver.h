@@ -2,7 +2,12 @@
 // from SolverOptions by a factory:
 //   gauss_newton / levenberg_marquardt (written here) with pcg | cholmod |
 //     dense linear solvers, on each block's manifold (left update for poses,
-//     residuals/pose_manifold.h), robust losses by IRLS;
+//     residuals/pose_manifold.h), robust losses by IRLS; LM with the
+//     scalings, damping updates and geodesic acceleration of
+//     solver_options.h, or Powell's dogleg (solver.trust_region);
+//   gradient_descent / bfgs / newton (line_search.cc): a direction and an
+//     Armijo or strong-Wolfe line search on the same evaluator; bfgs and
+//     newton keep dense n x n matrices (small problems only);
 //   lbfgs: written here (not Ceres' GradientProblemSolver) so it runs on the
 //     same parallel deterministic evaluator and the same manifolds/IRLS as
 //     GN/LM and its iterations appear in the same SolverSummary;

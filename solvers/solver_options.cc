@@ -18,8 +18,48 @@ const char* SolverTypeName(SolverType type) {
       return "lbfgs";
     case SolverType::kCeres:
       return "ceres";
+    case SolverType::kGradientDescent:
+      return "gradient_descent";
+    case SolverType::kNewton:
+      return "newton";
+    case SolverType::kBfgs:
+      return "bfgs";
   }
   return "unknown";
+}
+
+const char* LmScalingName(LmScaling scaling) {
+  switch (scaling) {
+    case LmScaling::kMarquardt:
+      return "marquardt";
+    case LmScaling::kMinpack:
+      return "minpack";
+    case LmScaling::kIdentity:
+      return "identity";
+    case LmScaling::kJacobi:
+      return "jacobi";
+  }
+  return "unknown";
+}
+
+const char* LmDampingUpdateName(LmDampingUpdate update) {
+  switch (update) {
+    case LmDampingUpdate::kNielsen:
+      return "nielsen";
+    case LmDampingUpdate::kMarquardt:
+      return "marquardt";
+    case LmDampingUpdate::kDelayedGratification:
+      return "delayed_gratification";
+  }
+  return "unknown";
+}
+
+const char* TrustRegionName(TrustRegion region) {
+  return region == TrustRegion::kDogleg ? "dogleg" : "levenberg_marquardt";
+}
+
+const char* LineSearchTypeName(LineSearchType type) {
+  return type == LineSearchType::kWolfe ? "wolfe" : "armijo";
 }
 
 const char* LinearSolverTypeName(LinearSolverType type) {
@@ -56,8 +96,12 @@ const char* CeresLinearSolverName(CeresLinearSolver type) {
 
 std::string SolverOptions::Name() const {
   switch (type) {
-    case SolverType::kGaussNewton:
     case SolverType::kLevenbergMarquardt:
+      if (trust_region == TrustRegion::kDogleg) {
+        return std::string("dogleg/") + LinearSolverTypeName(linear);
+      }
+      [[fallthrough]];
+    case SolverType::kGaussNewton:
       return std::string(SolverTypeName(type)) + "/" +
              LinearSolverTypeName(linear) +
              (linear == LinearSolverType::kPcg && pcg_matrix_free
@@ -65,6 +109,11 @@ std::string SolverOptions::Name() const {
                   : "");
     case SolverType::kLbfgs:
       return "lbfgs";
+    case SolverType::kGradientDescent:
+    case SolverType::kBfgs:
+    case SolverType::kNewton:
+      return std::string(SolverTypeName(type)) + "/" +
+             LineSearchTypeName(line_search);
     case SolverType::kCeres:
       return std::string("ceres/") + CeresMinimizerName(ceres_minimizer) + "/" +
              CeresLinearSolverName(ceres_linear_solver);
@@ -118,6 +167,56 @@ bool SolverOptions::Validate(std::string* error) const {
     return Fail(error, "solver.lm_min_relative_decrease = " +
                            Num(lm_min_relative_decrease) +
                            "; must be in [0, 1)");
+  }
+  if (!(lm_geodesic_max_ratio > 0.0) || !std::isfinite(lm_geodesic_max_ratio)) {
+    return Fail(error,
+                "solver.lm_geodesic_max_ratio = " + Num(lm_geodesic_max_ratio) +
+                    "; must be a finite number > 0");
+  }
+  if (!(lm_geodesic_step > 0.0 && lm_geodesic_step <= 1.0)) {
+    return Fail(error, "solver.lm_geodesic_step = " + Num(lm_geodesic_step) +
+                           "; must be in (0, 1]");
+  }
+  if (!(trust_region_initial_radius > 0.0) ||
+      !std::isfinite(trust_region_initial_radius)) {
+    return Fail(error, "solver.trust_region_initial_radius = " +
+                           Num(trust_region_initial_radius) +
+                           "; must be a finite number > 0");
+  }
+  // The dogleg mixes the Cauchy point with the exact Gauss-Newton step; a
+  // truncated PCG solution is no such step.
+  if (type == SolverType::kLevenbergMarquardt &&
+      trust_region == TrustRegion::kDogleg &&
+      linear == LinearSolverType::kPcg) {
+    return Fail(error,
+                "solver.trust_region = dogleg with solver.linear = pcg; the "
+                "dogleg needs the exact Gauss-Newton step (cholmod | dense)");
+  }
+  if (type == SolverType::kLevenbergMarquardt &&
+      trust_region == TrustRegion::kDogleg && lm_geodesic_acceleration) {
+    return Fail(error,
+                "solver.lm_geodesic_acceleration = true with "
+                "solver.trust_region = dogleg; geodesic acceleration is for "
+                "the levenberg_marquardt trust region only");
+  }
+  if (!(line_search_sufficient_decrease > 0.0 &&
+        line_search_sufficient_decrease < 0.5)) {
+    return Fail(error, "solver.line_search_sufficient_decrease = " +
+                           Num(line_search_sufficient_decrease) +
+                           "; must be in (0, 0.5)");
+  }
+  if (!(line_search_curvature > line_search_sufficient_decrease &&
+        line_search_curvature < 1.0)) {
+    return Fail(error,
+                "solver.line_search_curvature = " + Num(line_search_curvature) +
+                    "; must be in (solver.line_search_sufficient_"
+                    "decrease = " +
+                    Num(line_search_sufficient_decrease) + ", 1)");
+  }
+  if (line_search_max_steps < 1) {
+    return Fail(error, "solver.line_search_max_steps = " +
+                           std::to_string(line_search_max_steps) +
+                           "; must be >= 1");
   }
   if (lbfgs_memory < 1) {
     return Fail(error, "solver.lbfgs_memory = " + std::to_string(lbfgs_memory) +
@@ -191,6 +290,19 @@ Status ParseDoubleValue(const std::string& key, const std::string& value,
   return Status::Ok();
 }
 
+Status ParseBoolValue(const std::string& key, const std::string& value,
+                      bool* out) {
+  if (value == "true" || value == "1") {
+    *out = true;
+  } else if (value == "false" || value == "0") {
+    *out = false;
+  } else {
+    return InvalidArgument("solver." + key + " = '" + value +
+                           "'; allowed values: true | false");
+  }
+  return Status::Ok();
+}
+
 using Setter = std::function<Status(const std::string&, const std::string&,
                                     SolverOptions*)>;
 
@@ -201,7 +313,9 @@ const std::map<std::string, Setter>& Setters() {
          return ParseEnum<SolverType>(
              k, v,
              {SolverType::kGaussNewton, SolverType::kLevenbergMarquardt,
-              SolverType::kLbfgs, SolverType::kCeres},
+              SolverType::kLbfgs, SolverType::kCeres,
+              SolverType::kGradientDescent, SolverType::kNewton,
+              SolverType::kBfgs},
              SolverTypeName, &o->type);
        }},
       {"linear",
@@ -211,6 +325,38 @@ const std::map<std::string, Setter>& Setters() {
              {LinearSolverType::kPcg, LinearSolverType::kCholmod,
               LinearSolverType::kDense},
              LinearSolverTypeName, &o->linear);
+       }},
+      {"lm_scaling",
+       [](const std::string& k, const std::string& v, SolverOptions* o) {
+         return ParseEnum<LmScaling>(
+             k, v,
+             {LmScaling::kMarquardt, LmScaling::kMinpack, LmScaling::kIdentity,
+              LmScaling::kJacobi},
+             LmScalingName, &o->lm_scaling);
+       }},
+      {"lm_damping_update",
+       [](const std::string& k, const std::string& v, SolverOptions* o) {
+         return ParseEnum<LmDampingUpdate>(
+             k, v,
+             {LmDampingUpdate::kNielsen, LmDampingUpdate::kMarquardt,
+              LmDampingUpdate::kDelayedGratification},
+             LmDampingUpdateName, &o->lm_damping_update);
+       }},
+      {"trust_region",
+       [](const std::string& k, const std::string& v, SolverOptions* o) {
+         return ParseEnum<TrustRegion>(
+             k, v, {TrustRegion::kLevenbergMarquardt, TrustRegion::kDogleg},
+             TrustRegionName, &o->trust_region);
+       }},
+      {"line_search",
+       [](const std::string& k, const std::string& v, SolverOptions* o) {
+         return ParseEnum<LineSearchType>(
+             k, v, {LineSearchType::kArmijo, LineSearchType::kWolfe},
+             LineSearchTypeName, &o->line_search);
+       }},
+      {"lm_geodesic_acceleration",
+       [](const std::string& k, const std::string& v, SolverOptions* o) {
+         return ParseBoolValue(k, v, &o->lm_geodesic_acceleration);
        }},
       {"ceres_minimizer",
        [](const std::string& k, const std::string& v, SolverOptions* o) {
@@ -249,15 +395,7 @@ const std::map<std::string, Setter>& Setters() {
        }},
       {"pcg_matrix_free",
        [](const std::string& k, const std::string& v, SolverOptions* o) {
-         if (v == "true" || v == "1") {
-           o->pcg_matrix_free = true;
-         } else if (v == "false" || v == "0") {
-           o->pcg_matrix_free = false;
-         } else {
-           return InvalidArgument("solver." + k + " = '" + v +
-                                  "'; allowed values: true | false");
-         }
-         return Status::Ok();
+         return ParseBoolValue(k, v, &o->pcg_matrix_free);
        }},
 #define BUNDLE_INT_OPTION(name)                                           \
   {                                                                       \
@@ -279,6 +417,12 @@ const std::map<std::string, Setter>& Setters() {
       BUNDLE_DOUBLE_OPTION(lm_min_diagonal),
       BUNDLE_DOUBLE_OPTION(lm_max_diagonal),
       BUNDLE_DOUBLE_OPTION(lm_min_relative_decrease),
+      BUNDLE_DOUBLE_OPTION(lm_geodesic_max_ratio),
+      BUNDLE_DOUBLE_OPTION(lm_geodesic_step),
+      BUNDLE_DOUBLE_OPTION(trust_region_initial_radius),
+      BUNDLE_DOUBLE_OPTION(line_search_sufficient_decrease),
+      BUNDLE_DOUBLE_OPTION(line_search_curvature),
+      BUNDLE_INT_OPTION(line_search_max_steps),
       BUNDLE_INT_OPTION(lbfgs_memory),
       BUNDLE_DOUBLE_OPTION(lbfgs_armijo),
       BUNDLE_INT_OPTION(lbfgs_max_line_search_steps),

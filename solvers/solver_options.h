@@ -13,7 +13,34 @@
 
 namespace bundle {
 
-enum class SolverType { kGaussNewton, kLevenbergMarquardt, kLbfgs, kCeres };
+enum class SolverType {
+  kGaussNewton,
+  kLevenbergMarquardt,
+  kLbfgs,
+  kCeres,
+  kGradientDescent,
+  kNewton,
+  kBfgs
+};
+// The damping matrix D of Levenberg-Marquardt's (H + lambda D) and the
+// scaling of the dogleg trust region |D^(1/2) delta| <= radius.
+enum class LmScaling {
+  kMarquardt,  // diag(H) of the current iterate (Marquardt 1963)
+  kMinpack,    // running max over iterations of diag(H) (More 1978)
+  kIdentity,   // D = I (Levenberg 1944)
+  // diag(H) of the current iterate, each entry at least lm_min_diagonal
+  // times (1 + |J_j(x_0)|)^2, the initial column norm: Marquardt's scaling
+  // in the columns scaled once at the start (Ceres' jacobi_scaling).
+  kJacobi,
+};
+// How lambda changes after a step.
+enum class LmDampingUpdate {
+  kNielsen,    // accept: *max(1/3, 1-(2rho-1)^3), reject: *nu, nu *= 2
+  kMarquardt,  // accept: /10, reject: *10
+  kDelayedGratification,  // accept: /3, reject: *2 (Transtrum 2012)
+};
+enum class TrustRegion { kLevenbergMarquardt, kDogleg };
+enum class LineSearchType { kArmijo, kWolfe };
 enum class LinearSolverType { kPcg, kCholmod, kDense };
 enum class CeresMinimizer { kLevenbergMarquardt, kDogleg };
 enum class CeresLinearSolver {
@@ -24,8 +51,17 @@ enum class CeresLinearSolver {
   kDenseQr
 };
 
-// "gauss_newton", "levenberg_marquardt", "lbfgs", "ceres".
+// "gauss_newton", "levenberg_marquardt", "lbfgs", "ceres",
+// "gradient_descent", "newton", "bfgs".
 const char* SolverTypeName(SolverType type);
+// "marquardt", "minpack", "identity", "jacobi".
+const char* LmScalingName(LmScaling scaling);
+// "nielsen", "marquardt", "delayed_gratification".
+const char* LmDampingUpdateName(LmDampingUpdate update);
+// "levenberg_marquardt", "dogleg".
+const char* TrustRegionName(TrustRegion region);
+// "armijo", "wolfe".
+const char* LineSearchTypeName(LineSearchType type);
 // "pcg", "cholmod", "dense".
 const char* LinearSolverTypeName(LinearSolverType type);
 // "lm", "dogleg".
@@ -63,6 +99,33 @@ struct SolverOptions {
   double lm_max_diagonal = 1e32;
   // Steps with gain ratio below this are rejected.
   double lm_min_relative_decrease = 1e-3;
+  // D of (H + lambda D); with the dogleg, the trust-region norm.
+  LmScaling lm_scaling = LmScaling::kJacobi;
+  LmDampingUpdate lm_damping_update = LmDampingUpdate::kNielsen;
+  // Geodesic acceleration (Transtrum & Sethna 2012): the step is v + a/2
+  // with a = -(H + lambda D)^-1 J^T r_vv, r_vv the second directional
+  // derivative of the residuals along v by a finite difference of relative
+  // length lm_geodesic_step; a step with 2|a|/|v| > lm_geodesic_max_ratio
+  // (D-norms) is rejected. Plain least squares only: with a robust loss the
+  // acceleration is off (the summary says so).
+  bool lm_geodesic_acceleration = false;
+  double lm_geodesic_max_ratio = 0.75;
+  double lm_geodesic_step = 0.1;
+  // solver.type = levenberg_marquardt: damped steps (levenberg_marquardt) or
+  // Powell's dogleg in the trust region |D^(1/2) delta| <= radius (dogleg;
+  // needs an exact linear solver: cholmod or dense).
+  TrustRegion trust_region = TrustRegion::kLevenbergMarquardt;
+  // Dogleg: initial radius (in the D^(1/2)-scaled tangent norm).
+  double trust_region_initial_radius = 1e4;
+
+  // Line search of gradient_descent, newton and bfgs: Armijo backtracking
+  // or the strong Wolfe conditions (bracketing and zoom, Nocedal & Wright
+  // Alg. 3.5/3.6). Sufficient decrease c1, curvature c2 (Wolfe only), and
+  // the most trial points per search.
+  LineSearchType line_search = LineSearchType::kWolfe;
+  double line_search_sufficient_decrease = 1e-4;
+  double line_search_curvature = 0.9;
+  int line_search_max_steps = 40;
 
   // L-BFGS: number of correction pairs kept.
   int lbfgs_memory = 10;

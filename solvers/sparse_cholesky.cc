@@ -1,6 +1,7 @@
 #include "solvers/sparse_cholesky.h"
 
 #include <algorithm>
+#include <cmath>
 #include <tuple>
 
 #include <cholmod.h>
@@ -135,12 +136,22 @@ bool SolveDenseLdlt(const BlockSparseSymmetricMatrix& H,
                     Eigen::VectorXd* x, std::string* message) {
   Eigen::MatrixXd A = H.ToDense();
   if (diagonal.size() > 0) A.diagonal() += diagonal;
+  // Symmetric Jacobi equilibration S A S y = S b, x = S y with
+  // S = diag(A)^(-1/2): columns of J that differ by 10^4 (NIST MGH10) make
+  // cond(A) ~ 10^16 and the unscaled LDLT loses every digit of the small
+  // components; scaled, cond is that of the column-normalised problem.
+  Eigen::VectorXd S = Eigen::VectorXd::Ones(A.rows());
+  for (Eigen::Index i = 0; i < A.rows(); ++i) {
+    if (A(i, i) > 0.0 && std::isfinite(A(i, i)))
+      S[i] = 1.0 / std::sqrt(A(i, i));
+  }
+  A = S.asDiagonal() * A * S.asDiagonal();
   const Eigen::LDLT<Eigen::MatrixXd> ldlt(A);
   if (ldlt.info() != Eigen::Success || !ldlt.isPositive()) {
     *message = "dense LDLT: matrix not positive definite";
     return false;
   }
-  *x = ldlt.solve(b);
+  *x = S.asDiagonal() * ldlt.solve(S.asDiagonal() * b);
   if (!x->allFinite()) {
     *message = "dense LDLT: non-finite solution";
     return false;

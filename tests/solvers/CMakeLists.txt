@@ -8,3 +8,5 @@ bundle_add_test(SOURCE bundle_problem_test.cc
 bundle_add_test(SOURCE pcg_test.cc DEPS Bundle::solvers)
 bundle_add_benchmark(SOURCE solver_benchmark.cc
   DEPS Bundle::solvers bundle_solvers_testing)
+target_compile_definitions(test_solvers_nist_test
+  PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

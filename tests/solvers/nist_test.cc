@@ -11,6 +11,10 @@
 
 #include "tests/testing/testing.h"
 
+#ifndef BUNDLE_SOURCE_DIR
+#error "BUNDLE_SOURCE_DIR must point at the repository"
+#endif
+
 namespace bundle {
 namespace {
 
@@ -198,6 +202,37 @@ TEST(Nist, SharedDataHandWrittenLmVersusCeres) {
   ::testing::Test::RecordProperty("problem_starts", total);
   EXPECT_GE(solved["levenberg_marquardt"], solved["ceres"]);
   EXPECT_GT(solved["levenberg_marquardt"], total / 2);
+}
+
+std::vector<std::string> NistFiles(const std::string& dir) {
+  std::vector<std::string> files;
+  if (dir.empty()) return files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".dat") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The higher-difficulty files written for the tests are the StRD problems:
+// their certified values are the least-squares fit of their data (RSS to 9
+// digits, every parameter to LRE >= 6 from the certified start), so a
+// mistyped data value cannot pass.
+TEST(Nist, TestFilesReproduceTheirCertifiedFit) {
+  const std::vector<std::string> files =
+      NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
+  ASSERT_GE(files.size(), 4u);
+  for (const std::string& file : files) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    NistProblem at_certified = *problem;
+    at_certified.starts[0] = problem->certified_values;
+    const NistFit fit = FitNistProblem(
+        at_certified, 1, NistSolverOptions(SolverType::kLevenbergMarquardt));
+    EXPECT_NEAR(fit.rss, problem->certified_rss, 1e-9 * problem->certified_rss)
+        << problem->name;
+    EXPECT_GE(fit.min_lre, 6.0) << problem->name;
+  }
 }
 
 }  // namespace

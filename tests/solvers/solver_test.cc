@@ -30,7 +30,10 @@ std::vector<NamedOptions> AllSolvers() {
     o.type = type;
     o.linear = linear;
     o.pcg_matrix_free = matrix_free;
-    o.max_iterations = type == SolverType::kLbfgs ? 3000 : 30;
+    o.max_iterations =
+        type == SolverType::kLbfgs || type == SolverType::kGradientDescent
+            ? 3000
+            : 30;
     o.pcg_max_iterations = 500;
     o.pcg_relative_tolerance = 1e-10;
     o.function_tolerance = 1e-14;
@@ -49,6 +52,16 @@ std::vector<NamedOptions> AllSolvers() {
       LinearSolverType::kCholmod);
   add("lbfgs", SolverType::kLbfgs, LinearSolverType::kPcg);
   add("ceres", SolverType::kCeres, LinearSolverType::kPcg);
+  add("lm_minpack_geodesic", SolverType::kLevenbergMarquardt,
+      LinearSolverType::kCholmod);
+  all.back().options.lm_scaling = LmScaling::kMinpack;
+  all.back().options.lm_geodesic_acceleration = true;
+  add("dogleg", SolverType::kLevenbergMarquardt, LinearSolverType::kCholmod);
+  all.back().options.trust_region = TrustRegion::kDogleg;
+  add("newton", SolverType::kNewton, LinearSolverType::kPcg);
+  add("bfgs", SolverType::kBfgs, LinearSolverType::kPcg);
+  all.back().options.max_iterations = 500;
+  add("gradient_descent", SolverType::kGradientDescent, LinearSolverType::kPcg);
   return all;
 }
 
@@ -184,11 +197,16 @@ TEST(Solver, GaussNewtonPcgCholmodLmAndCeresReachTheSameMinimum) {
   std::vector<double> costs;
   std::vector<std::string> names;
   for (const NamedOptions& solver : AllSolvers()) {
-    if (solver.name == "lbfgs" || solver.name == "gn_dense") continue;
+    // First-order methods stop short of 1e-6 of the minimum.
+    if (solver.name == "lbfgs" || solver.name == "gn_dense" ||
+        solver.name == "gradient_descent") {
+      continue;
+    }
     testing::SyntheticBundle bundle = MakeSyntheticBundle(synth);
     NllsProblem problem = bundle.problem.BuildNllsProblem();
     SolverOptions options = solver.options;
-    options.max_iterations = 100;
+    // BFGS builds its curvature over about n = 144 iterations.
+    options.max_iterations = solver.name == "bfgs" ? 1000 : 100;
     options.function_tolerance = 1e-16;
     options.gradient_tolerance = 1e-14;
     options.parameter_tolerance = 1e-14;
@@ -253,8 +271,10 @@ class NanBeyondFive final : public ResidualTerm {
 };
 
 TEST(Solver, NanGuardRejectsNonFiniteSteps) {
-  for (SolverType type : {SolverType::kLevenbergMarquardt,
-                          SolverType::kGaussNewton, SolverType::kLbfgs}) {
+  for (SolverType type :
+       {SolverType::kLevenbergMarquardt, SolverType::kGaussNewton,
+        SolverType::kLbfgs, SolverType::kGradientDescent, SolverType::kNewton,
+        SolverType::kBfgs}) {
     double x = 4.9;  // the GN step to 3 - ... lands well below; start right
     NllsProblem problem;
     problem.AddParameterBlock(&x, 1);
@@ -338,6 +358,111 @@ TEST(SolverOptions, ValidateAndSetNameTheKey) {
   EXPECT_NE(unknown.message().find("unknown key solver.iterations"),
             std::string::npos);
   EXPECT_FALSE(SetSolverOption("max_iterations", "many", &options).ok());
+
+  // The trust-region and line-search keys.
+  options = SolverOptions();
+  EXPECT_TRUE(SetSolverOption("solver.lm_scaling", "minpack", &options).ok());
+  EXPECT_EQ(options.lm_scaling, LmScaling::kMinpack);
+  EXPECT_TRUE(
+      SetSolverOption("lm_damping_update", "delayed_gratification", &options)
+          .ok());
+  EXPECT_EQ(options.lm_damping_update, LmDampingUpdate::kDelayedGratification);
+  EXPECT_TRUE(
+      SetSolverOption("lm_geodesic_acceleration", "true", &options).ok());
+  EXPECT_TRUE(options.lm_geodesic_acceleration);
+  EXPECT_TRUE(SetSolverOption("solver.type", "bfgs", &options).ok());
+  EXPECT_EQ(options.type, SolverType::kBfgs);
+  EXPECT_TRUE(SetSolverOption("line_search", "armijo", &options).ok());
+  EXPECT_EQ(options.Name(), "bfgs/armijo");
+  const Status bad_scaling = SetSolverOption("lm_scaling", "more", &options);
+  EXPECT_NE(bad_scaling.message().find(
+                "solver.lm_scaling = 'more'; allowed values: marquardt | "
+                "minpack | identity"),
+            std::string::npos)
+      << bad_scaling.message();
+  options = SolverOptions();
+  options.type = SolverType::kLevenbergMarquardt;
+  options.trust_region = TrustRegion::kDogleg;
+  options.linear = LinearSolverType::kPcg;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("solver.trust_region = dogleg with solver.linear = pcg"),
+            std::string::npos)
+      << error;
+  options.linear = LinearSolverType::kCholmod;
+  EXPECT_TRUE(options.Validate(&error)) << error;
+  EXPECT_EQ(options.Name(), "dogleg/cholmod");
+  options.lm_geodesic_acceleration = true;
+  EXPECT_FALSE(options.Validate(&error));
+  options = SolverOptions();
+  options.line_search_curvature = 1e-5;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("solver.line_search_curvature = 1e-05; must be in "
+                       "(solver.line_search_sufficient_decrease = 0.0001, 1)"),
+            std::string::npos)
+      << error;
+}
+
+// Newton on a problem whose terms give second derivatives uses them (no
+// differenced Hessians in the message) and converges quadratically: the
+// Rosenbrock function as residuals (10 (y - x^2), 1 - x) from (-1.2, 1).
+class Rosenbrock final : public ResidualTerm {
+ public:
+  int NumResiduals() const override { return 2; }
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double* const* jacobians) const override {
+    const double x = parameters[0][0];
+    const double y = parameters[0][1];
+    residuals[0] = 10.0 * (y - x * x);
+    residuals[1] = 1.0 - x;
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      jacobians[0][0] = -20.0 * x;
+      jacobians[0][1] = 10.0;
+      jacobians[0][2] = -1.0;
+      jacobians[0][3] = 0.0;
+    }
+    return true;
+  }
+  bool EvaluateResidualHessians(const double* const* parameters,
+                                double* hessians) const override {
+    const double h[8] = {-20.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0};
+    std::copy(h, h + 8, hessians);
+    return true;
+  }
+};
+
+TEST(Solver, LineSearchMethodsMinimiseRosenbrock) {
+  for (SolverType type :
+       {SolverType::kNewton, SolverType::kBfgs, SolverType::kGradientDescent}) {
+    for (LineSearchType search :
+         {LineSearchType::kArmijo, LineSearchType::kWolfe}) {
+      double xy[2] = {-1.2, 1.0};
+      NllsProblem problem;
+      problem.AddParameterBlock(xy, 2);
+      problem.AddResidualBlock(std::make_unique<Rosenbrock>(), {0});
+      SolverOptions options;
+      options.type = type;
+      options.line_search = search;
+      options.max_iterations =
+          type == SolverType::kGradientDescent ? 50000 : 200;
+      options.function_tolerance = 0.0;
+      options.parameter_tolerance = 0.0;
+      options.gradient_tolerance = 1e-9;
+      const SolverSummary summary = Solve(options, &problem);
+      const std::string name = options.Name();
+      EXPECT_EQ(summary.termination, TerminationType::kConvergence)
+          << name << " " << summary.BriefReport() << " " << summary.message;
+      EXPECT_NEAR(xy[0], 1.0, 1e-5) << name;
+      EXPECT_NEAR(xy[1], 1.0, 1e-5) << name;
+      if (type == SolverType::kNewton) {
+        // Nocedal & Wright report about 20 iterations for Newton here.
+        EXPECT_LE(summary.iterations, 40) << name;
+        EXPECT_EQ(summary.message.find("central differences"),
+                  std::string::npos)
+            << summary.message;
+      }
+      if (type == SolverType::kBfgs) EXPECT_LE(summary.iterations, 100);
+    }
+  }
 }
 
 TEST(RobustLoss, MatchesCeres) {
