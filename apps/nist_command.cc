@@ -1,7 +1,8 @@
 // bundlekit nist: fits NIST StRD nonlinear regression problems with one of
 // the solvers and scores them by the log relative error (solvers/nist.h).
-//   bundlekit nist FILE.dat... [--solver lm|gn|lbfgs|ceres] [--config FILE]
-//                              [--set solver.key=value]...
+//   bundlekit nist FILE.dat... [--solver lm|gn|lbfgs|ceres|gd|newton|bfgs]
+//                              [--derivatives numeric|auto|symbolic]
+//                              [--config FILE] [--set solver.key=value]...
 // The config's solver.* keys map to SolverOptions fields
 // (solvers/solver_options.h); they apply on top of the NIST defaults of the
 // chosen solver.
@@ -23,6 +24,7 @@ namespace {
 struct NistArgs {
   std::vector<std::string> files;
   std::string solver = "lm";
+  std::string derivatives = "auto";
   std::string config;
   std::vector<std::string> overrides;
 };
@@ -37,9 +39,16 @@ Status BuildOptions(const NistArgs& args, SolverOptions* options) {
     type = SolverType::kLbfgs;
   } else if (args.solver == "ceres") {
     type = SolverType::kCeres;
+  } else if (args.solver == "gd") {
+    type = SolverType::kGradientDescent;
+  } else if (args.solver == "newton") {
+    type = SolverType::kNewton;
+  } else if (args.solver == "bfgs") {
+    type = SolverType::kBfgs;
   } else {
-    return InvalidArgument("--solver = '" + args.solver +
-                           "'; allowed values: lm | gn | lbfgs | ceres");
+    return InvalidArgument(
+        "--solver = '" + args.solver +
+        "'; allowed values: lm | gn | lbfgs | ceres | gd | newton | bfgs");
   }
   *options = NistSolverOptions(type);
   Config config;
@@ -53,13 +62,19 @@ Status BuildOptions(const NistArgs& args, SolverOptions* options) {
 Status RunNist(const NistArgs& args) {
   SolverOptions options;
   BUNDLE_RETURN_IF_ERROR(BuildOptions(args, &options));
+  NistDerivatives derivatives;
+  if (!ParseNistDerivatives(args.derivatives, &derivatives)) {
+    return InvalidArgument("--derivatives = '" + args.derivatives +
+                           "'; allowed values: numeric | auto | symbolic");
+  }
   std::vector<NistProblem> problems;
   for (const std::string& file : args.files) {
     StatusOr<NistProblem> problem = ReadNistProblem(file);
     if (!problem.ok()) return problem.status();
     problems.push_back(std::move(problem).value());
   }
-  std::printf("solver %s\n", options.Name().c_str());
+  std::printf("solver %s, %s derivatives\n", options.Name().c_str(),
+              NistDerivativesName(derivatives));
   std::printf("%-10s %5s %6s %18s %18s %7s  %s\n", "problem", "start", "iters",
               "RSS", "certified RSS", "min LRE", "result");
   int solved = 0;
@@ -67,7 +82,7 @@ Status RunNist(const NistArgs& args) {
   for (const NistProblem& problem : problems) {
     for (int start = 1; start <= static_cast<int>(problem.starts.size());
          ++start) {
-      const NistFit fit = FitNistProblem(problem, start, options);
+      const NistFit fit = FitNistProblem(problem, start, options, derivatives);
       ++total;
       solved += fit.solved ? 1 : 0;
       std::printf("%-10s %5d %6d %18.10e %18.10e %7.2f  %s (%s)\n",
@@ -91,7 +106,13 @@ void AddNistCommand(CLI::App* app, int* exit_code) {
       "RSS and the log relative error (solved: min LRE >= 4)");
   auto args = std::make_shared<NistArgs>();
   sub->add_option("files", args->files, "NIST StRD .dat files")->required();
-  sub->add_option("--solver", args->solver, "lm | gn | lbfgs | ceres")
+  sub->add_option("--solver", args->solver,
+                  "lm | gn | lbfgs | ceres | gd (gradient descent) | newton | "
+                  "bfgs")
+      ->capture_default_str();
+  sub->add_option("--derivatives", args->derivatives,
+                  "Jacobians by numeric (Ridders) | auto (jets) | symbolic "
+                  "(differentiated model)")
       ->capture_default_str();
   sub->add_option("--config", args->config,
                   "YAML with solver.* keys (solvers/solver_options.h)");

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -51,14 +52,160 @@ struct NistResidual {
   double response = 0.0;
 };
 
-ceres::CostFunction* CreateNistCost(const NistProblem* problem,
-                                    int observation) {
+// The residual with the symbolic derivatives of the model.
+class SymbolicNistCost final : public ceres::CostFunction {
+ public:
+  SymbolicNistCost(const NistProblem* problem, int observation)
+      : residual_(problem, observation) {
+    mutable_parameter_block_sizes()->push_back(
+        static_cast<int>(problem->parameter_names.size()));
+    set_num_residuals(1);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const NistProblem& p = *residual_.problem;
+    const double* row = p.data[residual_.observation].data();
+    residuals[0] =
+        residual_.response - p.model.Evaluate<double>(parameters[0], row);
+    if (jacobians != nullptr && jacobians[0] != nullptr) {
+      for (size_t a = 0; a < p.model_gradient.size(); ++a) {
+        jacobians[0][a] =
+            -p.model_gradient[a].Evaluate<double>(parameters[0], row);
+      }
+    }
+    return true;
+  }
+
+ private:
+  NistResidual residual_;
+};
+
+// The residual with derivatives by Ridders' method (Numerical Recipes'
+// dfridr): central differences at steps h0 / 1.4^k, k = 0..kLevels - 1,
+// extrapolated in a Neville tableau, keeping the estimate with the smallest
+// error and stopping when the error grows. h0 = 1e-3 max(|b_a|, 1e-3).
+// (Ceres' RIDDERS with its default 1e-2 relative step got d/db3 of Eckerle4
+// wrong in the tails of the peak, and no single initial step of it served
+// every model.)
+class NumericNistCost final : public ceres::CostFunction {
+ public:
+  NumericNistCost(const NistProblem* problem, int observation)
+      : residual_(problem, observation) {
+    mutable_parameter_block_sizes()->push_back(
+        static_cast<int>(problem->parameter_names.size()));
+    set_num_residuals(1);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const int n = parameter_block_sizes()[0];
+    if (!residual_(parameters, residuals)) return false;
+    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    std::vector<double> b(parameters[0], parameters[0] + n);
+    auto r = [&](int a, double value) {
+      const double saved = b[a];
+      b[a] = value;
+      const double* blocks[1] = {b.data()};
+      double out = 0.0;
+      residual_(blocks, &out);
+      b[a] = saved;
+      return out;
+    };
+    constexpr int kLevels = 12;
+    constexpr double kShrink = 1.4;
+    for (int a = 0; a < n; ++a) {
+      const double x = parameters[0][a];
+      double h = 1e-3 * std::max(std::abs(x), 1e-3);
+      double table[kLevels][kLevels];
+      table[0][0] = (r(a, x + h) - r(a, x - h)) / (2.0 * h);
+      double best = table[0][0];
+      double best_error = std::numeric_limits<double>::infinity();
+      for (int i = 1; i < kLevels; ++i) {
+        h /= kShrink;
+        table[0][i] = (r(a, x + h) - r(a, x - h)) / (2.0 * h);
+        double factor = kShrink * kShrink;
+        for (int j = 1; j <= i; ++j) {
+          table[j][i] =
+              (table[j - 1][i] * factor - table[j - 1][i - 1]) / (factor - 1.0);
+          factor *= kShrink * kShrink;
+          const double error =
+              std::max(std::abs(table[j][i] - table[j - 1][i]),
+                       std::abs(table[j][i] - table[j - 1][i - 1]));
+          if (error <= best_error) {
+            best_error = error;
+            best = table[j][i];
+          }
+        }
+        if (std::abs(table[i][i] - table[i - 1][i - 1]) >= 2.0 * best_error) {
+          break;
+        }
+      }
+      jacobians[0][a] = best;
+    }
+    return std::isfinite(residuals[0]);
+  }
+
+ private:
+  NistResidual residual_;
+};
+
+ceres::CostFunction* CreateNistCost(const NistProblem* problem, int observation,
+                                    NistDerivatives derivatives) {
+  const int n = static_cast<int>(problem->parameter_names.size());
+  switch (derivatives) {
+    case NistDerivatives::kNumeric:
+      return new NumericNistCost(problem, observation);
+    case NistDerivatives::kSymbolic:
+      return new SymbolicNistCost(problem, observation);
+    case NistDerivatives::kAutomatic:
+      break;
+  }
   auto* cost = new ceres::DynamicAutoDiffCostFunction<NistResidual, kJetStride>(
       new NistResidual(problem, observation));
-  cost->AddParameterBlock(static_cast<int>(problem->parameter_names.size()));
+  cost->AddParameterBlock(n);
   cost->SetNumResiduals(1);
   return cost;
 }
+
+// One observation as a term: the Jacobian by the chosen derivatives, the
+// second derivatives always symbolic (for Newton).
+class NistTerm final : public ResidualTerm {
+ public:
+  NistTerm(const NistProblem* problem, int observation,
+           NistDerivatives derivatives)
+      : problem_(problem),
+        observation_(observation),
+        derivatives_(derivatives),
+        cost_(CreateNistCost(problem, observation, derivatives)) {}
+  int NumResiduals() const override { return 1; }
+  bool Evaluate(const double* const* parameters, double* residuals,
+                double* const* jacobians) const override {
+    return cost_->Evaluate(parameters, residuals,
+                           const_cast<double**>(jacobians));
+  }
+  bool EvaluateResidualHessians(const double* const* parameters,
+                                double* hessians) const override {
+    const int n = static_cast<int>(problem_->parameter_names.size());
+    const double* row = problem_->data[observation_].data();
+    for (int a = 0; a < n; ++a) {
+      for (int b = a; b < n; ++b) {
+        const double h =
+            -problem_->model_hessian[a][b].Evaluate<double>(parameters[0], row);
+        hessians[a * n + b] = h;
+        hessians[b * n + a] = h;
+      }
+    }
+    return true;
+  }
+  ceres::CostFunction* CreateCeresCostFunction() const override {
+    return CreateNistCost(problem_, observation_, derivatives_);
+  }
+
+ private:
+  const NistProblem* problem_;
+  int observation_;
+  NistDerivatives derivatives_;
+  std::unique_ptr<ceres::CostFunction> cost_;
+};
 
 }  // namespace
 
@@ -237,6 +384,17 @@ StatusOr<NistProblem> ParseNistProblem(const std::string& text,
     problem.response = std::move(response).value();
     problem.model = std::move(model).value();
   }
+  const int n = static_cast<int>(problem.parameter_names.size());
+  for (int a = 0; a < n; ++a) {
+    problem.model_gradient.push_back(problem.model.Derivative(a));
+  }
+  problem.model_hessian.assign(n, std::vector<Expression>(n));
+  for (int a = 0; a < n; ++a) {
+    for (int b = a; b < n; ++b) {
+      problem.model_hessian[a][b] = problem.model_gradient[a].Derivative(b);
+      if (b != a) problem.model_hessian[b][a] = problem.model_hessian[a][b];
+    }
+  }
   return problem;
 }
 
@@ -255,8 +413,44 @@ double LogRelativeError(double value, double certified) {
   return std::clamp(-std::log10(error), 0.0, 15.0);
 }
 
+const char* NistDerivativesName(NistDerivatives derivatives) {
+  switch (derivatives) {
+    case NistDerivatives::kNumeric:
+      return "numeric";
+    case NistDerivatives::kAutomatic:
+      return "auto";
+    case NistDerivatives::kSymbolic:
+      return "symbolic";
+  }
+  return "unknown";
+}
+
+bool ParseNistDerivatives(const std::string& name,
+                          NistDerivatives* derivatives) {
+  for (NistDerivatives d :
+       {NistDerivatives::kNumeric, NistDerivatives::kAutomatic,
+        NistDerivatives::kSymbolic}) {
+    if (name == NistDerivativesName(d)) {
+      *derivatives = d;
+      return true;
+    }
+  }
+  return false;
+}
+
+bool EvaluateNistResidual(const NistProblem& problem, int observation,
+                          const double* parameters, NistDerivatives derivatives,
+                          double* residual, double* jacobian_row) {
+  const std::unique_ptr<ceres::CostFunction> cost(
+      CreateNistCost(&problem, observation, derivatives));
+  const double* blocks[1] = {parameters};
+  double* jacobians[1] = {jacobian_row};
+  return cost->Evaluate(blocks, residual, jacobians);
+}
+
 NistFit FitNistProblem(const NistProblem& problem, int start,
-                       const SolverOptions& options) {
+                       const SolverOptions& options,
+                       NistDerivatives derivatives) {
   CHECK(start >= 1 && start <= static_cast<int>(problem.starts.size()));
   NistFit fit;
   fit.name = problem.name;
@@ -266,11 +460,8 @@ NistFit FitNistProblem(const NistProblem& problem, int start,
   const int block = nlls.AddParameterBlock(
       fit.parameters.data(), static_cast<int>(fit.parameters.size()));
   for (int i = 0; i < static_cast<int>(problem.data.size()); ++i) {
-    nlls.AddResidualBlock(
-        std::make_unique<CeresCostTerm>(
-            std::unique_ptr<ceres::CostFunction>(CreateNistCost(&problem, i)),
-            [&problem, i]() { return CreateNistCost(&problem, i); }),
-        {block});
+    nlls.AddResidualBlock(std::make_unique<NistTerm>(&problem, i, derivatives),
+                          {block});
   }
   SolverOptions plain = options;
   plain.override_loss = false;
@@ -290,7 +481,10 @@ SolverOptions NistSolverOptions(SolverType type) {
   SolverOptions options;
   options.type = type;
   options.linear = LinearSolverType::kDense;
-  options.max_iterations = type == SolverType::kLbfgs ? 20000 : 1000;
+  const bool first_order = type == SolverType::kLbfgs ||
+                           type == SolverType::kGradientDescent ||
+                           type == SolverType::kBfgs;
+  options.max_iterations = first_order ? 20000 : 1000;
   options.function_tolerance = 1e-15;
   options.gradient_tolerance = 1e-20;
   options.parameter_tolerance = 1e-15;

@@ -32,7 +32,29 @@ struct NistProblem {
   std::vector<std::vector<double>> data;  // [observation][column]
   Expression response;                    // lhs, over the data columns only
   Expression model;  // rhs, over parameters and data columns
+  // Symbolic derivatives of the model (Expression::Derivative):
+  // model_gradient[a] = dm/db_a, model_hessian[a][b] = d2m/db_a db_b.
+  std::vector<Expression> model_gradient;
+  std::vector<std::vector<Expression>> model_hessian;
 };
+
+// How the residuals' Jacobians are computed.
+enum class NistDerivatives {
+  kNumeric,    // Ridders-extrapolated central differences (nist.cc)
+  kAutomatic,  // ceres::Jet forward-mode automatic differentiation
+  kSymbolic,   // the differentiated syntax tree (model_gradient)
+};
+// "numeric", "auto", "symbolic".
+const char* NistDerivativesName(NistDerivatives derivatives);
+bool ParseNistDerivatives(const std::string& name,
+                          NistDerivatives* derivatives);
+
+// The residual r = response - model(b) of `observation` and its derivative
+// row dr/db (size = number of parameters) at `parameters`, by `derivatives`.
+// False when the evaluation fails.
+bool EvaluateNistResidual(const NistProblem& problem, int observation,
+                          const double* parameters, NistDerivatives derivatives,
+                          double* residual, double* jacobian_row);
 
 // Parses the text of a .dat file; `source` names it in errors
 // ("Misra1a.dat:45: ...").
@@ -55,9 +77,11 @@ struct NistFit {
 };
 
 // Fits from starts[start - 1] with `options` (robust losses are ignored:
-// NIST is plain least squares).
-NistFit FitNistProblem(const NistProblem& problem, int start,
-                       const SolverOptions& options);
+// NIST is plain least squares), the Jacobians by `derivatives`. Every
+// residual also gives its symbolic second derivatives to Newton's method.
+NistFit FitNistProblem(
+    const NistProblem& problem, int start, const SolverOptions& options,
+    NistDerivatives derivatives = NistDerivatives::kAutomatic);
 
 // The options the nist command starts from for a solver type: tight
 // tolerances, many iterations, the dense linear solver, Ceres DENSE_QR.

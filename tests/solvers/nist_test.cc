@@ -214,6 +214,97 @@ std::vector<std::string> NistFiles(const std::string& dir) {
   return files;
 }
 
+// The StRD files written for these tests (tests/solvers/data/nist) and the
+// shared ones.
+std::vector<std::string> AllNistFiles() {
+  std::vector<std::string> files =
+      NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
+  for (const std::string& f : NistFiles(testing::SharedDataPath("nist"))) {
+    files.push_back(f);
+  }
+  return files;
+}
+
+// numeric (Ridders) = auto (jets) = symbolic Jacobians on every model, at
+// both starts and the certified values, for every observation: to 1e-9 of
+// the column's scale max(1, max_i |dr_i/db_a|).
+TEST(Nist, NumericAutoAndSymbolicDerivativesAgree) {
+  const std::vector<std::string> files = AllNistFiles();
+  ASSERT_FALSE(files.empty());
+  for (const std::string& file : files) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    const int n = static_cast<int>(problem->parameter_names.size());
+    const int m = static_cast<int>(problem->data.size());
+    double worst = 0.0;
+    for (const std::vector<double>& point :
+         {problem->starts[0], problem->starts[1], problem->certified_values}) {
+      std::vector<std::vector<double>> J[3];
+      const NistDerivatives kinds[3] = {NistDerivatives::kNumeric,
+                                        NistDerivatives::kAutomatic,
+                                        NistDerivatives::kSymbolic};
+      for (int k = 0; k < 3; ++k) {
+        J[k].assign(m, std::vector<double>(n));
+        for (int i = 0; i < m; ++i) {
+          double r = 0.0;
+          ASSERT_TRUE(EvaluateNistResidual(*problem, i, point.data(), kinds[k],
+                                           &r, J[k][i].data()));
+        }
+      }
+      for (int a = 0; a < n; ++a) {
+        double scale = 1.0;
+        for (int i = 0; i < m; ++i) {
+          scale = std::max(scale, std::abs(J[1][i][a]));
+        }
+        for (int i = 0; i < m; ++i) {
+          for (int k : {0, 2}) {
+            const double error = std::abs(J[k][i][a] - J[1][i][a]) / scale;
+            worst = std::max(worst, error);
+            ASSERT_LE(error, 1e-9)
+                << problem->name << " " << NistDerivativesName(kinds[k])
+                << " vs auto, observation " << i << " d/d"
+                << problem->parameter_names[a] << ": " << J[k][i][a] << " vs "
+                << J[1][i][a];
+          }
+        }
+      }
+    }
+    std::printf("%-10s largest scaled difference to auto %.2e\n",
+                problem->name.c_str(), worst);
+  }
+}
+
+// The symbolic second derivatives against jets through the symbolic
+// gradient (the first derivatives are checked against jets above), on every
+// model at the certified values and both starts, every observation.
+TEST(Nist, SymbolicHessianMatchesJetsOfTheSymbolicGradient) {
+  using Jet = ceres::Jet<double, 9>;  // at most 9 parameters (ENSO)
+  for (const std::string& file : AllNistFiles()) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok());
+    const int n = static_cast<int>(problem->parameter_names.size());
+    ASSERT_LE(n, 9);
+    for (const std::vector<double>& b :
+         {problem->starts[0], problem->starts[1], problem->certified_values}) {
+      std::vector<Jet> jets(n);
+      for (int c = 0; c < n; ++c) jets[c] = Jet(b[c], c);
+      for (const std::vector<double>& row : problem->data) {
+        for (int a = 0; a < n; ++a) {
+          const Jet g =
+              problem->model_gradient[a].Evaluate<Jet>(jets.data(), row.data());
+          for (int c = 0; c < n; ++c) {
+            const double exact = problem->model_hessian[a][c].Evaluate<double>(
+                b.data(), row.data());
+            ASSERT_NEAR(exact, g.v[c], 1e-12 * (1.0 + std::abs(g.v[c])))
+                << problem->name << " d2m/d" << problem->parameter_names[a]
+                << " d" << problem->parameter_names[c];
+          }
+        }
+      }
+    }
+  }
+}
+
 // The higher-difficulty files written for the tests are the StRD problems:
 // their certified values are the least-squares fit of their data (RSS to 9
 // digits, every parameter to LRE >= 6 from the certified start), so a
