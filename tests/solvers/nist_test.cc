@@ -305,6 +305,43 @@ TEST(Nist, SymbolicHessianMatchesJetsOfTheSymbolicGradient) {
   }
 }
 
+// The default Levenberg-Marquardt (one set of options for every file) on the
+// higher-difficulty test files, against Ceres LM: MGH10 start 1 needs the
+// jacobi scaling (Marquardt's diag(J^T J) gave 1000 steps without
+// converging), BoxBOD start 1 stays unsolved by both (evaporation of b2).
+TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
+  const std::vector<std::string> files =
+      NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
+  ASSERT_GE(files.size(), 4u);
+  int lm_solved = 0;
+  int ceres_solved = 0;
+  int total = 0;
+  for (const std::string& file : files) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    for (int start : {1, 2}) {
+      ++total;
+      const NistFit lm = FitNistProblem(
+          *problem, start, NistSolverOptions(SolverType::kLevenbergMarquardt));
+      const NistFit ceres = FitNistProblem(
+          *problem, start, NistSolverOptions(SolverType::kCeres));
+      lm_solved += lm.solved ? 1 : 0;
+      ceres_solved += ceres.solved ? 1 : 0;
+      std::printf("%-10s start %d lm LRE %5.2f (%4d it)  ceres LRE %5.2f\n",
+                  problem->name.c_str(), start, lm.min_lre,
+                  lm.summary.iterations, ceres.min_lre);
+      if (problem->name == "MGH10") {
+        EXPECT_TRUE(lm.solved)
+            << "MGH10 start " << start << " " << lm.summary.BriefReport();
+      }
+    }
+  }
+  std::printf("default lm solved %d of %d, ceres %d\n", lm_solved, total,
+              ceres_solved);
+  EXPECT_GE(lm_solved, ceres_solved);
+  EXPECT_GE(lm_solved, total - 1);
+}
+
 // The higher-difficulty files written for the tests are the StRD problems:
 // their certified values are the least-squares fit of their data (RSS to 9
 // digits, every parameter to LRE >= 6 from the certified start), so a
