@@ -11,6 +11,9 @@ StatusOr<std::unique_ptr<NllsSolver>> CreateSolver(
   switch (options.type) {
     case SolverType::kGaussNewton:
     case SolverType::kLevenbergMarquardt:
+      if (options.robust == RobustStrategy::kLifting) {
+        return internal::CreateLiftingSolver(options);
+      }
       return internal::CreateNormalEquationsSolver(options);
     case SolverType::kLbfgs:
       return internal::CreateLbfgsSolver(options);

@@ -62,6 +62,10 @@ const char* LineSearchTypeName(LineSearchType type) {
   return type == LineSearchType::kWolfe ? "wolfe" : "armijo";
 }
 
+const char* RobustStrategyName(RobustStrategy strategy) {
+  return strategy == RobustStrategy::kLifting ? "lifting" : "irls";
+}
+
 const char* LinearSolverTypeName(LinearSolverType type) {
   switch (type) {
     case LinearSolverType::kPcg:
@@ -95,6 +99,13 @@ const char* CeresLinearSolverName(CeresLinearSolver type) {
 }
 
 std::string SolverOptions::Name() const {
+  if (robust == RobustStrategy::kLifting &&
+      (type == SolverType::kGaussNewton ||
+       type == SolverType::kLevenbergMarquardt)) {
+    SolverOptions irls = *this;
+    irls.robust = RobustStrategy::kIrls;
+    return irls.Name() + "+lifting";
+  }
   switch (type) {
     case SolverType::kLevenbergMarquardt:
       if (trust_region == TrustRegion::kDogleg) {
@@ -198,6 +209,13 @@ bool SolverOptions::Validate(std::string* error) const {
                 "solver.lm_geodesic_acceleration = true with "
                 "solver.trust_region = dogleg; geodesic acceleration is for "
                 "the levenberg_marquardt trust region only");
+  }
+  if (robust == RobustStrategy::kLifting && type != SolverType::kGaussNewton &&
+      type != SolverType::kLevenbergMarquardt) {
+    return Fail(error,
+                std::string("solver.robust = lifting with solver.type = ") +
+                    SolverTypeName(type) +
+                    "; lifting is for gauss_newton | levenberg_marquardt");
   }
   if (!(line_search_sufficient_decrease > 0.0 &&
         line_search_sufficient_decrease < 0.5)) {
@@ -353,6 +371,12 @@ const std::map<std::string, Setter>& Setters() {
          return ParseEnum<LineSearchType>(
              k, v, {LineSearchType::kArmijo, LineSearchType::kWolfe},
              LineSearchTypeName, &o->line_search);
+       }},
+      {"robust",
+       [](const std::string& k, const std::string& v, SolverOptions* o) {
+         return ParseEnum<RobustStrategy>(
+             k, v, {RobustStrategy::kIrls, RobustStrategy::kLifting},
+             RobustStrategyName, &o->robust);
        }},
       {"lm_geodesic_acceleration",
        [](const std::string& k, const std::string& v, SolverOptions* o) {

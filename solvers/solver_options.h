@@ -41,6 +41,11 @@ enum class LmDampingUpdate {
 };
 enum class TrustRegion { kLevenbergMarquardt, kDogleg };
 enum class LineSearchType { kArmijo, kWolfe };
+// How the hand-written GN / LM handle robust losses.
+enum class RobustStrategy {
+  kIrls,     // weights sqrt(rho'(s)) fixed per linearisation (evaluator)
+  kLifting,  // weights as variables (Zach 2014, lifting.cc)
+};
 enum class LinearSolverType { kPcg, kCholmod, kDense };
 enum class CeresMinimizer { kLevenbergMarquardt, kDogleg };
 enum class CeresLinearSolver {
@@ -62,6 +67,8 @@ const char* LmDampingUpdateName(LmDampingUpdate update);
 const char* TrustRegionName(TrustRegion region);
 // "armijo", "wolfe".
 const char* LineSearchTypeName(LineSearchType type);
+// "irls", "lifting".
+const char* RobustStrategyName(RobustStrategy strategy);
 // "pcg", "cholmod", "dense".
 const char* LinearSolverTypeName(LinearSolverType type);
 // "lm", "dogleg".
@@ -134,6 +141,10 @@ struct SolverOptions {
   // Maximum step halvings per line search.
   int lbfgs_max_line_search_steps = 40;
 
+  // Robust losses in gauss_newton / levenberg_marquardt: IRLS, or lifting
+  // for the non-convex kernels (cauchy, tukey; huber and l2 blocks keep
+  // IRLS in the same solve).
+  RobustStrategy robust = RobustStrategy::kIrls;
   // Robust loss for every residual block; "problem" keeps each block's own.
   bool override_loss = false;  // solver.loss != problem
   RobustLoss loss;             // solver.loss, solver.loss_scale

@@ -14,6 +14,8 @@ std::unique_ptr<NllsSolver> CreateNormalEquationsSolver(
     const SolverOptions& options);
 std::unique_ptr<NllsSolver> CreateLbfgsSolver(const SolverOptions& options);
 std::unique_ptr<NllsSolver> CreateCeresSolver(const SolverOptions& options);
+// GN / LM on the lifted problem of the robust blocks (lifting.cc).
+std::unique_ptr<NllsSolver> CreateLiftingSolver(const SolverOptions& options);
 // Gradient descent, BFGS or Newton with a line search (line_search.cc).
 std::unique_ptr<NllsSolver> CreateLineSearchSolver(
     const SolverOptions& options);

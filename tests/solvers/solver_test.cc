@@ -188,6 +188,52 @@ TEST(Solver, RobustLossesRecoverWhereL2DoesNot) {
       << summary.BriefReport();
 }
 
+// Lifting (Zach 2014) beside IRLS on 20 % outliers of 0.5 m from the
+// default start (2 cm / 0.02 rad): both recover the poses and reach the same
+// robust minimum (a wrong lifted Jacobian or penalty would not). Prints the
+// table (kernel, strategy, final robust cost, max position error,
+// iterations).
+TEST(Solver, LiftingRecoversLikeIrlsWithTwentyPercentOutliers) {
+  SyntheticBundleOptions synth;
+  synth.num_poses = 15;
+  synth.outlier_fraction = 0.2;
+  synth.outlier_offset = 0.5;
+  synth.seed = 21;
+  for (const auto& [type, scale] :
+       {std::pair{LossType::kCauchy, 0.01}, std::pair{LossType::kTukey, 0.3},
+        std::pair{LossType::kTukey, 0.1}}) {
+    double costs[2];
+    double errors[2];
+    for (RobustStrategy robust :
+         {RobustStrategy::kIrls, RobustStrategy::kLifting}) {
+      testing::SyntheticBundle bundle = MakeSyntheticBundle(synth);
+      NllsProblem problem = bundle.problem.BuildNllsProblem();
+      SolverOptions options;
+      options.type = SolverType::kLevenbergMarquardt;
+      options.linear = LinearSolverType::kCholmod;
+      options.max_iterations = 200;
+      options.override_loss = true;
+      options.loss.type = type;
+      options.loss.scale = scale;
+      options.robust = robust;
+      const SolverSummary summary = Solve(options, &problem);
+      ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+      const int k = robust == RobustStrategy::kLifting ? 1 : 0;
+      costs[k] = summary.final_cost;
+      errors[k] = MaxPositionError(bundle.problem.Poses(), bundle.truth);
+      std::printf(
+          "%-6s %5.2f %-8s cost %.9e  max position error %.5f m  "
+          "%3d iterations %s\n",
+          LossTypeName(type), scale, RobustStrategyName(robust),
+          summary.final_cost, errors[k], summary.iterations,
+          TerminationTypeName(summary.termination));
+    }
+    EXPECT_LT(errors[1], 0.005) << LossTypeName(type) << " " << scale;
+    EXPECT_NEAR(costs[1], costs[0], 1e-6 * costs[0])
+        << LossTypeName(type) << " " << scale;
+  }
+}
+
 TEST(Solver, GaussNewtonPcgCholmodLmAndCeresReachTheSameMinimum) {
   SyntheticBundleOptions synth;
   synth.num_poses = 25;
@@ -393,6 +439,14 @@ TEST(SolverOptions, ValidateAndSetNameTheKey) {
   EXPECT_EQ(options.Name(), "dogleg/cholmod");
   options.lm_geodesic_acceleration = true;
   EXPECT_FALSE(options.Validate(&error));
+  options = SolverOptions();
+  EXPECT_TRUE(SetSolverOption("solver.robust", "lifting", &options).ok());
+  EXPECT_EQ(options.Name(), "gauss_newton/pcg+lifting");
+  options.type = SolverType::kLbfgs;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("solver.robust = lifting with solver.type = lbfgs"),
+            std::string::npos)
+      << error;
   options = SolverOptions();
   options.line_search_curvature = 1e-5;
   EXPECT_FALSE(options.Validate(&error));
