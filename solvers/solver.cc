@@ -11,11 +11,18 @@ StatusOr<std::unique_ptr<NllsSolver>> CreateSolver(
   switch (options.type) {
     case SolverType::kGaussNewton:
     case SolverType::kLevenbergMarquardt:
+      if (options.robust == RobustStrategy::kLifting) {
+        return internal::CreateLiftingSolver(options);
+      }
       return internal::CreateNormalEquationsSolver(options);
     case SolverType::kLbfgs:
       return internal::CreateLbfgsSolver(options);
     case SolverType::kCeres:
       return internal::CreateCeresSolver(options);
+    case SolverType::kGradientDescent:
+    case SolverType::kNewton:
+    case SolverType::kBfgs:
+      return internal::CreateLineSearchSolver(options);
   }
   return InvalidArgument("solver.type: unknown value");
 }

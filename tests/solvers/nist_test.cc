@@ -11,6 +11,10 @@
 
 #include "tests/testing/testing.h"
 
+#ifndef BUNDLE_SOURCE_DIR
+#error "BUNDLE_SOURCE_DIR must point at the repository"
+#endif
+
 namespace bundle {
 namespace {
 
@@ -35,6 +39,34 @@ TEST(Expression, ParsesNistSyntaxAndEvaluatesOnJets) {
   const auto jet = square->Evaluate<Jet>(one, &minus_two);
   EXPECT_DOUBLE_EQ(jet.a, -4.0 - 8.0);
   EXPECT_DOUBLE_EQ(jet.v[0], -8.0);
+}
+
+TEST(Expression, SymbolicDerivativeFoldsConstants) {
+  auto e = Expression::Parse("b1*exp[-b2*x] + 3*b2**2 + 2*3 + x/b1",
+                             {"b1", "b2"}, {"x"});
+  ASSERT_TRUE(e.ok()) << e.status().ToString();
+  const Expression d1 = e->Derivative(0);
+  const Expression d2 = e->Derivative(1);
+  // d/db1 = exp(-b2 x) - x / b1^2; the constant 2*3 and 3*b2**2 vanish.
+  EXPECT_EQ(d1.ToString({"b1", "b2"}, {"x"}),
+            "(exp(((-b2) * x)) - (x / (b1 * b1)))");
+  const double b[2] = {1.7, 0.3};
+  const double x = 2.5;
+  EXPECT_NEAR(d1.Evaluate<double>(b, &x),
+              std::exp(-0.3 * 2.5) - 2.5 / (1.7 * 1.7), 1e-14);
+  EXPECT_NEAR(d2.Evaluate<double>(b, &x),
+              -1.7 * 2.5 * std::exp(-0.3 * 2.5) + 6.0 * 0.3, 1e-14);
+  // A derivative of a parameter-free expression is the number 0.
+  auto constant = Expression::Parse("2*x + 3", {"b1"}, {"x"});
+  ASSERT_TRUE(constant.ok());
+  EXPECT_EQ(constant->Derivative(0).ToString(), "0");
+  EXPECT_EQ(constant->Derivative(0).NumNodes(), 1);
+  // Numbers fold: d/db1 (b1 * (2 + 3)) = 5.
+  auto product = Expression::Parse("b1*(2+3)", {"b1"}, {});
+  ASSERT_TRUE(product.ok());
+  EXPECT_EQ(product->Derivative(0).ToString(), "(2 + 3)")
+      << "the parsed tree is not folded, only what the derivative builds";
+  EXPECT_EQ(product->Derivative(0).Derivative(0).ToString(), "0");
 }
 
 TEST(Expression, ErrorsNameTheProblem) {
@@ -170,6 +202,165 @@ TEST(Nist, SharedDataHandWrittenLmVersusCeres) {
   ::testing::Test::RecordProperty("problem_starts", total);
   EXPECT_GE(solved["levenberg_marquardt"], solved["ceres"]);
   EXPECT_GT(solved["levenberg_marquardt"], total / 2);
+}
+
+std::vector<std::string> NistFiles(const std::string& dir) {
+  std::vector<std::string> files;
+  if (dir.empty()) return files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.path().extension() == ".dat") files.push_back(entry.path());
+  }
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+// The StRD files written for these tests (tests/solvers/data/nist) and the
+// shared ones.
+std::vector<std::string> AllNistFiles() {
+  std::vector<std::string> files =
+      NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
+  for (const std::string& f : NistFiles(testing::SharedDataPath("nist"))) {
+    files.push_back(f);
+  }
+  return files;
+}
+
+// numeric (Ridders) = auto (jets) = symbolic Jacobians on every model, at
+// both starts and the certified values, for every observation: to 1e-9 of
+// the column's scale max(1, max_i |dr_i/db_a|).
+TEST(Nist, NumericAutoAndSymbolicDerivativesAgree) {
+  const std::vector<std::string> files = AllNistFiles();
+  ASSERT_FALSE(files.empty());
+  for (const std::string& file : files) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    const int n = static_cast<int>(problem->parameter_names.size());
+    const int m = static_cast<int>(problem->data.size());
+    double worst = 0.0;
+    for (const std::vector<double>& point :
+         {problem->starts[0], problem->starts[1], problem->certified_values}) {
+      std::vector<std::vector<double>> J[3];
+      const NistDerivatives kinds[3] = {NistDerivatives::kNumeric,
+                                        NistDerivatives::kAutomatic,
+                                        NistDerivatives::kSymbolic};
+      for (int k = 0; k < 3; ++k) {
+        J[k].assign(m, std::vector<double>(n));
+        for (int i = 0; i < m; ++i) {
+          double r = 0.0;
+          ASSERT_TRUE(EvaluateNistResidual(*problem, i, point.data(), kinds[k],
+                                           &r, J[k][i].data()));
+        }
+      }
+      for (int a = 0; a < n; ++a) {
+        double scale = 1.0;
+        for (int i = 0; i < m; ++i) {
+          scale = std::max(scale, std::abs(J[1][i][a]));
+        }
+        for (int i = 0; i < m; ++i) {
+          for (int k : {0, 2}) {
+            const double error = std::abs(J[k][i][a] - J[1][i][a]) / scale;
+            worst = std::max(worst, error);
+            ASSERT_LE(error, 1e-9)
+                << problem->name << " " << NistDerivativesName(kinds[k])
+                << " vs auto, observation " << i << " d/d"
+                << problem->parameter_names[a] << ": " << J[k][i][a] << " vs "
+                << J[1][i][a];
+          }
+        }
+      }
+    }
+    std::printf("%-10s largest scaled difference to auto %.2e\n",
+                problem->name.c_str(), worst);
+  }
+}
+
+// The symbolic second derivatives against jets through the symbolic
+// gradient (the first derivatives are checked against jets above), on every
+// model at the certified values and both starts, every observation.
+TEST(Nist, SymbolicHessianMatchesJetsOfTheSymbolicGradient) {
+  using Jet = ceres::Jet<double, 9>;  // at most 9 parameters (ENSO)
+  for (const std::string& file : AllNistFiles()) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok());
+    const int n = static_cast<int>(problem->parameter_names.size());
+    ASSERT_LE(n, 9);
+    for (const std::vector<double>& b :
+         {problem->starts[0], problem->starts[1], problem->certified_values}) {
+      std::vector<Jet> jets(n);
+      for (int c = 0; c < n; ++c) jets[c] = Jet(b[c], c);
+      for (const std::vector<double>& row : problem->data) {
+        for (int a = 0; a < n; ++a) {
+          const Jet g =
+              problem->model_gradient[a].Evaluate<Jet>(jets.data(), row.data());
+          for (int c = 0; c < n; ++c) {
+            const double exact = problem->model_hessian[a][c].Evaluate<double>(
+                b.data(), row.data());
+            ASSERT_NEAR(exact, g.v[c], 1e-12 * (1.0 + std::abs(g.v[c])))
+                << problem->name << " d2m/d" << problem->parameter_names[a]
+                << " d" << problem->parameter_names[c];
+          }
+        }
+      }
+    }
+  }
+}
+
+// The default Levenberg-Marquardt (one set of options for every file) on the
+// higher-difficulty test files, against Ceres LM: MGH10 start 1 needs the
+// jacobi scaling (Marquardt's diag(J^T J) gave 1000 steps without
+// converging), BoxBOD start 1 stays unsolved by both (evaporation of b2).
+TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
+  const std::vector<std::string> files =
+      NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
+  ASSERT_GE(files.size(), 4u);
+  int lm_solved = 0;
+  int ceres_solved = 0;
+  int total = 0;
+  for (const std::string& file : files) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    for (int start : {1, 2}) {
+      ++total;
+      const NistFit lm = FitNistProblem(
+          *problem, start, NistSolverOptions(SolverType::kLevenbergMarquardt));
+      const NistFit ceres = FitNistProblem(
+          *problem, start, NistSolverOptions(SolverType::kCeres));
+      lm_solved += lm.solved ? 1 : 0;
+      ceres_solved += ceres.solved ? 1 : 0;
+      std::printf("%-10s start %d lm LRE %5.2f (%4d it)  ceres LRE %5.2f\n",
+                  problem->name.c_str(), start, lm.min_lre,
+                  lm.summary.iterations, ceres.min_lre);
+      if (problem->name == "MGH10") {
+        EXPECT_TRUE(lm.solved)
+            << "MGH10 start " << start << " " << lm.summary.BriefReport();
+      }
+    }
+  }
+  std::printf("default lm solved %d of %d, ceres %d\n", lm_solved, total,
+              ceres_solved);
+  EXPECT_GE(lm_solved, ceres_solved);
+  EXPECT_GE(lm_solved, total - 1);
+}
+
+// The higher-difficulty files written for the tests are the StRD problems:
+// their certified values are the least-squares fit of their data (RSS to 9
+// digits, every parameter to LRE >= 6 from the certified start), so a
+// mistyped data value cannot pass.
+TEST(Nist, TestFilesReproduceTheirCertifiedFit) {
+  const std::vector<std::string> files =
+      NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
+  ASSERT_GE(files.size(), 4u);
+  for (const std::string& file : files) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    NistProblem at_certified = *problem;
+    at_certified.starts[0] = problem->certified_values;
+    const NistFit fit = FitNistProblem(
+        at_certified, 1, NistSolverOptions(SolverType::kLevenbergMarquardt));
+    EXPECT_NEAR(fit.rss, problem->certified_rss, 1e-9 * problem->certified_rss)
+        << problem->name;
+    EXPECT_GE(fit.min_lre, 6.0) << problem->name;
+  }
 }
 
 }  // namespace
