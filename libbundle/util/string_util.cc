@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cerrno>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 
@@ -80,6 +81,24 @@ bool ParseInt(std::string_view s, long long* value) {
 
 std::string FormatDouble(double value, int significant_digits) {
   char buffer[64];
+  // The fewest digits that read back as the same double ("0.05", not
+  // "0.050000000000000003"), at most significant_digits.
+  // Integers below 10^17 keep their digits ("20", not "2e+01").
+  if (std::isfinite(value)) {
+    const double magnitude = std::fabs(value);
+    const int integer_digits =
+        magnitude >= 1.0 && magnitude < 1e17
+            ? static_cast<int>(std::floor(std::log10(magnitude))) + 1
+            : 1;
+    for (int digits = 1; digits < significant_digits; ++digits) {
+      std::snprintf(buffer, sizeof(buffer), "%.*g", digits, value);
+      if (std::strtod(buffer, nullptr) != value) continue;
+      if (digits < integer_digits && integer_digits <= significant_digits) {
+        std::snprintf(buffer, sizeof(buffer), "%.*g", integer_digits, value);
+      }
+      return buffer;
+    }
+  }
   std::snprintf(buffer, sizeof(buffer), "%.*g", significant_digits, value);
   return buffer;
 }

@@ -40,5 +40,19 @@ TEST(StringUtil, FormatDoubleRoundTrips) {
   EXPECT_EQ(back, x);
 }
 
+// Messages quote values as the user wrote them (issue 19): the shortest
+// form that reads back, integers without an exponent.
+TEST(StringUtil, FormatDoubleIsShortest) {
+  EXPECT_EQ(FormatDouble(0.05), "0.05");
+  EXPECT_EQ(FormatDouble(0.0005), "0.0005");
+  EXPECT_EQ(FormatDouble(1e-7), "1e-07");
+  EXPECT_EQ(FormatDouble(20.0), "20");
+  EXPECT_EQ(FormatDouble(20.0, 6), "20");
+  EXPECT_EQ(FormatDouble(123456789.0), "123456789");
+  EXPECT_EQ(FormatDouble(0.1 + 0.2), "0.30000000000000004");
+  EXPECT_EQ(FormatDouble(1.0 / 3.0, 4), "0.3333");
+  EXPECT_EQ(FormatDouble(-2.5), "-2.5");
+}
+
 }  // namespace
 }  // namespace bundle
