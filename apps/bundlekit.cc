@@ -1,5 +1,6 @@
 // bundlekit: offline global RGB-D bundling. `bundlekit help` lists commands.
 #include <iostream>
+#include <new>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
@@ -68,6 +69,14 @@ int main(int argc, char** argv) {
     // CLI11 prints the message; bad usage is exit code 2.
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  } catch (const std::bad_alloc&) {
+    // The commands turn known limits (the TSDF memory budget) into messages;
+    // this is the last line for whatever else ran out of memory.
+    std::cerr << "bundlekit " << first
+              << ": out of memory (std::bad_alloc); nothing more was "
+                 "written. Use smaller inputs or coarser settings (e.g. "
+                 "tsdf.voxel_size, tsdf.max_memory_mb)\n";
+    return 1;
   }
   return exit_code;
 }

@@ -154,6 +154,7 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
                   return TsdfWeightingFromString(s, w);
                 }));
   BUNDLE_RETURN_IF_ERROR(tsdf.Get("max_weight", &t.max_weight));
+  BUNDLE_RETURN_IF_ERROR(tsdf.Get("max_memory_mb", &t.max_memory_mb));
   const ConfigSection mesh = config->Section("mesh");
   BUNDLE_RETURN_IF_ERROR(mesh.Get("min_weight", &options->mesh.min_weight));
   BUNDLE_RETURN_IF_ERROR(mesh.Get("write", &options->write_mesh));

@@ -3,8 +3,11 @@
 // (libbundle/tsdf) — writing trajectory.txt, mesh.ply, report.json, report.html
 // and, with
 // --save-problem, global_problem.bin (BundleProblem::Write).
+#include <cstdio>
 #include <iostream>
 #include <memory>
+#include <new>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -29,6 +32,7 @@
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/interrupt.h"
+#include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
 
 namespace bundle {
@@ -175,8 +179,28 @@ Status RunReconstruct(const ReconstructArgs& args) {
                 << " invalid: " << f.reason << "\n";
     }
   }
-  BUNDLE_RETURN_IF_ERROR(
-      WriteTumTrajectory(JoinPath(args.out, "trajectory.txt"), estimate));
+  // trajectory.txt is written before fusion so that an interrupt there keeps
+  // it; a run that fails later (fusion past the TSDF memory budget) must not
+  // leave it behind: run_failed puts back what the folder held before.
+  const std::string trajectory_path = JoinPath(args.out, "trajectory.txt");
+  const StatusOr<std::string> earlier_trajectory =
+      ReadFileToString(trajectory_path);
+  const auto run_failed = [&](const Status& failure) -> Status {
+    if (failure.code() == StatusCode::kCancelled) return failure;
+    std::string undo;
+    if (earlier_trajectory.ok()) {
+      const Status restored =
+          WriteFileAtomically(trajectory_path, *earlier_trajectory);
+      undo = restored.ok() ? "; trajectory.txt was restored to the earlier "
+                             "run's"
+                           : "; " + restored.message();
+    } else {
+      std::remove(trajectory_path.c_str());
+      undo = "; nothing was written";
+    }
+    return Status(failure.code(), failure.message() + undo);
+  };
+  BUNDLE_RETURN_IF_ERROR(WriteTumTrajectory(trajectory_path, estimate));
   if (args.save_problem) {
     BUNDLE_RETURN_IF_ERROR(
         result.global_problem.Write(JoinPath(args.out, "global_problem.bin")));
@@ -198,21 +222,42 @@ Status RunReconstruct(const ReconstructArgs& args) {
     TsdfVolume volume(options.tsdf);
     FusionSummary fused;
     frames.Reset();
-    BUNDLE_RETURN_IF_ERROR(
-        FuseFrames(frames, result.frames, options.bundling.front_end.frames,
-                   args.threads, !args.quiet, &volume, &fused));
+    Status fusion_status;
+    StatusOr<TriangleMesh> extracted = TriangleMesh();
+    Timer mesh_timer;
+    try {
+      fusion_status =
+          FuseFrames(frames, result.frames, options.bundling.front_end.frames,
+                     args.threads, !args.quiet, &volume, &fused);
+      mesh_timer.Restart();
+      if (fusion_status.ok() && InterruptSignal() == 0) {
+        extracted = ExtractMesh(volume, options.mesh);
+      }
+    } catch (const std::bad_alloc&) {
+      std::ostringstream out;
+      out << "fusion: out of memory (std::bad_alloc) with "
+          << volume.num_blocks() << " TSDF blocks at tsdf.voxel_size = "
+          << FormatDouble(options.tsdf.voxel_size)
+          << " m; use a coarser tsdf.voxel_size or a smaller "
+             "tsdf.max_memory_mb";
+      fusion_status = InternalError(out.str());
+    }
+    if (!fusion_status.ok() && fusion_status.code() != StatusCode::kCancelled) {
+      return run_failed(fusion_status);
+    }
     BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
         "fusion", frames,
         "trajectory.txt is complete; mesh.ply and the reports were not "
         "written"));
     tsdf_s = fused.seconds;
-    Timer mesh_timer;
-    StatusOr<TriangleMesh> extracted = ExtractMesh(volume, options.mesh);
-    if (!extracted.ok()) return extracted.status();
-    mesh = std::move(*extracted);
+    if (!extracted.ok() &&
+        extracted.status().code() != StatusCode::kCancelled) {
+      return run_failed(extracted.status());
+    }
     BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
         "during meshing; trajectory.txt is complete; mesh.ply and the reports "
         "were not written"));
+    mesh = std::move(*extracted);
     BUNDLE_RETURN_IF_ERROR(WritePly(JoinPath(args.out, "mesh.ply"), mesh));
     mesh_s = mesh_timer.ElapsedSeconds();
     views = RenderReconstructionViews(volume, reader->info().camera,

@@ -139,6 +139,7 @@ tsdf:
   min_depth: 0.1
   max_depth: 3.0
   weighting: inverse_square_depth
+  max_memory_mb: 0              # MiB for the volume; 0 = half the available RAM
 mesh:
   min_weight: 0.5
   write: true

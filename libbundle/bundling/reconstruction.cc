@@ -83,17 +83,22 @@ Status FuseFrames(const SequenceReader& reader,
       const FrameImages& im = *images[k];
       const int i = todo[begin + k];
       const Pose3d& world_from_cam = frames[i].world_from_cam;
-      if (!world_from_depth_cam[i]) {
-        BUNDLE_RETURN_IF_ERROR(
-            volume->Integrate(im.depth, im.color, im.camera, world_from_cam));
-      } else {
-        // The sdf from the depth at its own pose, the colour from the colour
-        // image at the colour pose (each voxel projected into both cameras).
-        BUNDLE_RETURN_IF_ERROR(volume->Integrate(im.depth, im.color, im.camera,
-                                                 *world_from_depth_cam[i],
-                                                 world_from_cam));
-        ++summary->num_depth_time_compensated;
+      // The sdf from the depth at its own pose, the colour from the colour
+      // image at the colour pose (each voxel projected into both cameras).
+      const Status integrated =
+          !world_from_depth_cam[i]
+              ? volume->Integrate(im.depth, im.color, im.camera, world_from_cam)
+              : volume->Integrate(im.depth, im.color, im.camera,
+                                  *world_from_depth_cam[i], world_from_cam);
+      if (!integrated.ok()) {
+        // A signal's message already says where; anything else (the memory
+        // budget) stops the stage and names it.
+        if (integrated.code() == StatusCode::kCancelled) return integrated;
+        return Status(integrated.code(), "fusion of frame " +
+                                             std::to_string(frames[i].index) +
+                                             ": " + integrated.message());
       }
+      if (world_from_depth_cam[i]) ++summary->num_depth_time_compensated;
       ++summary->num_integrated;
     }
     progress.Advance(static_cast<int64_t>(end - begin));

@@ -53,7 +53,10 @@ std::vector<std::optional<Pose3d>> WorldFromDepthCam(
 // Integrates frames[i] (valid ones) of `reader` into *volume. Preprocessing
 // runs on up to num_threads threads (<= 0: all), integration in frame order
 // (the volume's own threads), so the result does not depend on num_threads.
-// Per-frame read errors are recorded in summary->failures and skipped.
+// Per-frame read errors are recorded in summary->failures and skipped. A
+// failed integration stops it with the volume's status, prefixed "fusion of
+// frame N: " (the TSDF memory budget, tsdf_volume.h); an interrupt returns
+// the volume's Cancelled as is.
 // frame_options.depth_timing places each depth image (WorldFromDepthCam).
 Status FuseFrames(const SequenceReader& reader,
                   const std::vector<FrameResult>& frames,

@@ -6,6 +6,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
 
 namespace bundle {
@@ -390,12 +391,14 @@ StatusOr<TriangleMesh> ExtractMesh(const TsdfVolume& volume,
   const float min_weight = static_cast<float>(options.min_weight);
   ParallelForBlocks(0, num_blocks, /*block_size=*/64, options.num_threads,
                     [&](int64_t begin, int64_t end, int64_t) {
+                      if (InterruptSignal() != 0) return;  // see below
                       Scratch scratch;
                       for (int64_t b = begin; b < end; ++b) {
                         MeshBlock(volume, volume.block(b), min_weight, &scratch,
                                   &parts[b]);
                       }
                     });
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt("during marching cubes"));
 
   // Weld in block order: the first block that produces an edge's vertex
   // places it; every block computes it from the same two voxels.

@@ -36,7 +36,9 @@ struct MarchingCubesOptions {
 };
 
 // The mesh of the volume's zero level set, in world coordinates, with vertex
-// normals and colours. InvalidArgument when options are invalid.
+// normals and colours. InvalidArgument when options are invalid;
+// Cancelled("interrupted by SIGINT during marching cubes") when a signal
+// arrives (interrupt.h), checked per 64 blocks.
 StatusOr<TriangleMesh> ExtractMesh(const TsdfVolume& volume,
                                    const MarchingCubesOptions& options);
 

@@ -5,6 +5,7 @@
 #include <limits>
 #include <sstream>
 
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
 
 namespace bundle {
@@ -90,6 +91,7 @@ StatusOr<RaycastImages> Raycast(const TsdfVolume& volume,
   const Vector3d box_hi = block_extent * (hi + Vector3i::Ones()).cast<double>();
 
   ParallelFor(0, camera.height, options.num_threads, [&](int64_t row) {
+    if (InterruptSignal() != 0) return;  // reported below
     const int v = static_cast<int>(row);
     for (int u = 0; u < camera.width; ++u) {
       const Vector3d ray_in_cam((u - camera.cx) / camera.fx,
@@ -183,6 +185,7 @@ StatusOr<RaycastImages> Raycast(const TsdfVolume& volume,
       images.shaded.at<cv::Vec3b>(v, u) = cv::Vec3b(grey, grey, grey);
     }
   });
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt("during ray casting"));
   return images;
 }
 

@@ -43,7 +43,8 @@ struct RaycastImages {
 };
 
 // Renders the volume seen by `camera` (pinhole) at `world_from_cam`.
-// InvalidArgument for invalid options or camera.
+// InvalidArgument for invalid options or camera; Cancelled when a signal
+// arrives (interrupt.h), checked per image row.
 StatusOr<RaycastImages> Raycast(const TsdfVolume& volume,
                                 const CameraIntrinsics& camera,
                                 const Pose3d& world_from_cam,

@@ -1,11 +1,17 @@
 #include "libbundle/tsdf/tsdf_volume.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <fstream>
 #include <limits>
 #include <sstream>
 
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
+#include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
 
 namespace bundle {
@@ -195,6 +201,17 @@ bool TsdfOptions::Validate(std::string* error) const {
   if (!(voxel_size > 0.0) || !std::isfinite(voxel_size)) {
     return fail("voxel_size", voxel_size, "must be > 0");
   }
+  if (voxel_size * kTsdfMaxVoxelsPerDepth < max_depth) {
+    std::ostringstream rule;
+    rule << "must be >= tsdf.max_depth / " << kTsdfMaxVoxelsPerDepth << " ("
+         << max_depth / kTsdfMaxVoxelsPerDepth
+         << " m): finer voxels resolve nothing a depth camera measures";
+    return fail("voxel_size", voxel_size, rule.str());
+  }
+  if (!(max_memory_mb >= 0.0) || !std::isfinite(max_memory_mb)) {
+    return fail("max_memory_mb", max_memory_mb,
+                "must be >= 0 (0 = half of the available memory)");
+  }
   if (!(truncation > 0.0) || !std::isfinite(truncation)) {
     return fail("truncation", truncation, "must be > 0");
   }
@@ -224,7 +241,41 @@ bool TsdfOptions::Validate(std::string* error) const {
   return true;
 }
 
-TsdfVolume::TsdfVolume(const TsdfOptions& options) : options_(options) {
+double DefaultTsdfMemoryBudgetMb() {
+  constexpr double kMb = 1024.0 * 1024.0;
+  std::ifstream meminfo("/proc/meminfo");
+  std::string name;
+  double kb = 0.0;
+  std::string unit;
+  while (meminfo >> name >> kb >> unit) {
+    if (name == "MemAvailable:") return 0.5 * kb * 1024.0 / kMb;
+  }
+  const long pages = ::sysconf(_SC_PHYS_PAGES);
+  const long page_size = ::sysconf(_SC_PAGESIZE);
+  if (pages > 0 && page_size > 0) {
+    return 0.5 * static_cast<double>(pages) * page_size / kMb;
+  }
+  return 4096.0;  // unknown machine: 4 GiB
+}
+
+int64_t TsdfBytesPerBlock() {
+  // Block, its unique_ptr slot, hash node (key, value, next, cached hash) and
+  // about one bucket.
+  return static_cast<int64_t>(
+      sizeof(TsdfBlock) + sizeof(std::unique_ptr<TsdfBlock>) +
+      sizeof(std::pair<const Vector3i, int64_t>) + 3 * sizeof(void*));
+}
+
+int64_t TsdfOptions::MemoryBudgetBytes() const {
+  const double mb =
+      max_memory_mb > 0.0 ? max_memory_mb : DefaultTsdfMemoryBudgetMb();
+  return static_cast<int64_t>(
+      std::min(mb * 1024.0 * 1024.0,
+               static_cast<double>(std::numeric_limits<int64_t>::max() / 2)));
+}
+
+TsdfVolume::TsdfVolume(const TsdfOptions& options)
+    : options_(options), memory_budget_bytes_(options.MemoryBudgetBytes()) {
   std::string error;
   CHECK(options_.Validate(&error)) << error;
 }
@@ -326,6 +377,7 @@ std::vector<Vector3i> TsdfVolume::BandBlocks(
   const Vector3d translation = world_from_cam.translation();
   std::vector<std::vector<uint64_t>> rows(depth.rows);
   ParallelFor(0, depth.rows, options_.num_threads, [&](int64_t v) {
+    if (InterruptSignal() != 0) return;  // the caller reports it
     std::vector<uint64_t>& keys = rows[v];
     CellCollector cells(&keys);
     const float* depth_row = depth.ptr<float>(static_cast<int>(v));
@@ -424,6 +476,28 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
   }
 
   const std::vector<Vector3i> band = BandBlocks(depth, camera, world_from_cam);
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt(std::string("during ") + what));
+  if (!deintegrate) {
+    int64_t num_new = 0;
+    for (const Vector3i& index : band) {
+      if (FindBlock(index) == nullptr) ++num_new;
+    }
+    const int64_t needed = (num_blocks() + num_new) * TsdfBytesPerBlock();
+    if (num_new > 0 && needed > memory_budget_bytes_) {
+      std::ostringstream out;
+      out << what << ": the TSDF would need "
+          << FormatDouble(needed / (1024.0 * 1024.0), 4) << " MiB ("
+          << num_blocks() << " + " << num_new << " blocks of "
+          << kTsdfVoxelsPerBlock << " voxels) at tsdf.voxel_size = "
+          << FormatDouble(options_.voxel_size)
+          << " m, past its memory budget tsdf.max_memory_mb = "
+          << FormatDouble(memory_budget_bytes_ / (1024.0 * 1024.0), 6)
+          << (options_.max_memory_mb > 0.0 ? ""
+                                           : " (half of the available memory)")
+          << "; use a coarser tsdf.voxel_size or a larger tsdf.max_memory_mb";
+      return InternalError(out.str());
+    }
+  }
   // Allocation in sorted order keeps block order independent of threads.
   std::vector<TsdfBlock*> band_blocks;
   band_blocks.reserve(band.size());
@@ -466,6 +540,7 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
   ParallelFor(
       0, static_cast<int64_t>(band_blocks.size()), options_.num_threads,
       [&](int64_t b) {
+        if (InterruptSignal() != 0) return;  // reported after the loop
         TsdfBlock& block = *band_blocks[b];
         const Vector3i origin = kTsdfBlockSize * block.index;
         int64_t count = 0;
@@ -564,6 +639,7 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
         }
         updated[b] = count;
       });
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt(std::string("during ") + what));
 
   num_integrated_frames_ += deintegrate ? -1 : 1;
   if (summary != nullptr) {

@@ -78,6 +78,12 @@ struct TsdfOptions {
   // 1 m). Once a voxel reaches it, Deintegrate no longer restores it exactly;
   // the default never binds in practice.
   double max_weight = 1e6;
+  // Memory the blocks and their hash map may take, MiB (2^20 bytes); 0 =
+  // DefaultTsdfMemoryBudgetMb(). Integrate refuses a frame whose new blocks
+  // would pass it (InternalError naming the budget and the voxel size; the
+  // volume is left as it was), so fine voxels fail with a message instead of
+  // std::bad_alloc or the OOM killer.
+  double max_memory_mb = 0.0;
   // Threads for integration (<= 0: all).
   int num_threads = 0;
 
@@ -88,9 +94,25 @@ struct TsdfOptions {
   // Weight of one observation at depth `depth` (metres).
   double WeightAt(double depth) const;
 
+  // max_memory_mb, or the default when it is 0, in bytes.
+  int64_t MemoryBudgetBytes() const;
+
   // Keys are named "tsdf.<field>", e.g. "tsdf.voxel_size = -1; must be > 0".
+  // voxel_size must also be >= max_depth / kTsdfMaxVoxelsPerDepth:
+  // finer voxels resolve nothing a depth camera measures and only make
+  // integration and meshing run for hours.
   bool Validate(std::string* error) const;
 };
+
+// voxel_size >= max_depth / kTsdfMaxVoxelsPerDepth (0.3 mm at 3 m).
+constexpr double kTsdfMaxVoxelsPerDepth = 1e4;
+
+// The default TSDF memory budget: half of the memory available now
+// (MemAvailable of /proc/meminfo; else half of the physical memory), MiB.
+double DefaultTsdfMemoryBudgetMb();
+
+// Bytes one allocated block costs (voxels, hash map node, block pointer).
+int64_t TsdfBytesPerBlock();
 
 struct TsdfVoxel {
   float sdf = 0.0f;     // truncated signed distance, metres (> 0 in front)
@@ -153,7 +175,11 @@ class TsdfVolume {
   // Fuses one frame. depth: CV_32FC1 metres, 0 or non-finite = invalid,
   // camera.width x camera.height. color: CV_8UC3 BGR of the same size, or
   // empty (voxel colours are then left as they are). camera: pinhole
-  // (undistorted images). InvalidArgument on mismatched types or sizes.
+  // (undistorted images). InvalidArgument on mismatched types or sizes;
+  // InternalError when the frame's new blocks would pass the memory budget
+  // (nothing is changed then); Cancelled("interrupted by SIGTERM during TSDF
+  // integration") when a signal arrives (interrupt.h; the volume is then
+  // partly updated and should be dropped).
   Status Integrate(const cv::Mat& depth, const cv::Mat& color,
                    const CameraIntrinsics& camera, const Pose3d& world_from_cam,
                    TsdfIntegrationSummary* summary = nullptr);
@@ -239,6 +265,7 @@ class TsdfVolume {
   std::vector<std::unique_ptr<TsdfBlock>> blocks_;
   std::unordered_map<Vector3i, int64_t, Vector3iHash> block_map_;
   int64_t num_integrated_frames_ = 0;
+  int64_t memory_budget_bytes_ = 0;  // options_.MemoryBudgetBytes()
 };
 
 }  // namespace bundle

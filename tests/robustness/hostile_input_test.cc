@@ -1,0 +1,122 @@
+// The cases of a hostile-input battery (issue 19) that crashed, hung or were
+// silently accepted, fed to the real bundlekit binary: absurd thread counts,
+// voxel sizes and memory, YAML alias bombs, folders where files belong, and
+// option values that name nothing usable. Each ends with the documented exit
+// code (2 bad usage or config, 1 failed run) and a message naming the
+// option, key or file; a failed run leaves the earlier outputs as they were.
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "tests/robustness/robustness.h"
+
+namespace bundle {
+namespace testing {
+namespace {
+
+constexpr int kWidth = 32;
+constexpr int kHeight = 24;
+constexpr int kFrames = 3;
+
+class HostileInput : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    sequence_ = dir_.File("seq");
+    CopyFolder(SmallSequence(kFrames, kWidth, kHeight), sequence_);
+    outputs_ = std::make_unique<EarlierOutputs>(dir_.File("out"));
+  }
+
+  std::string Seq(const std::string& name) const {
+    return sequence_ + "/" + name;
+  }
+  std::string SequenceArgs() const {
+    return Quote(sequence_) + " --camera " + Quote(Seq("camera.yaml"));
+  }
+  // reconstruct on the small sequence into the folder of an earlier run.
+  CommandResult Reconstruct(const std::string& extra = "") const {
+    return RunBundlekit("reconstruct " + SequenceArgs() + " --out " +
+                        Quote(outputs_->dir()) +
+                        " --set frames.dense.width=16"
+                        " --set frames.dense.height=12 --quiet " +
+                        extra);
+  }
+  CommandResult Track(const std::string& extra) const {
+    return RunBundlekit("track " + SequenceArgs() + " --out " +
+                        Quote(dir_.File("track")) + " --quiet " + extra);
+  }
+  CommandResult Match(const std::string& extra) const {
+    return RunBundlekit("match " + SequenceArgs() + " --pairs 0,1 --out " +
+                        Quote(dir_.File("match")) + " " + extra);
+  }
+  void ExpectRejected(const CommandResult& run, int exit_code,
+                      const std::vector<std::string>& parts) const {
+    EXPECT_EQ(run.exit_code, exit_code) << run.output;
+    for (const std::string& part : parts) {
+      EXPECT_TRUE(Contains(run.output, part))
+          << "message lacks '" << part << "': " << run.output;
+    }
+    EXPECT_EQ(outputs_->Changed(), std::vector<std::string>{});
+    EXPECT_EQ(outputs_->Leftovers(), std::vector<std::string>{});
+  }
+
+  ScopedTempDir dir_;
+  std::string sequence_;
+  std::unique_ptr<EarlierOutputs> outputs_;
+};
+
+// --- 2. memory ---------------------------------------------------------------
+
+// 0.5 mm voxels on these images need hundreds of MB: past a 20 MB budget the
+// run stops in fusion, names the budget and the voxel size, and puts back
+// the earlier run's trajectory it had replaced.
+TEST_F(HostileInput, TsdfPastItsMemoryBudgetFailsTheRun) {
+  ExpectRejected(
+      Reconstruct("--set tsdf.voxel_size=0.0005 --set tsdf.max_memory_mb=20"),
+      1,
+      {"fusion of frame", "tsdf.voxel_size = 0.0005", "tsdf.max_memory_mb = 20",
+       "restored"});
+}
+
+TEST_F(HostileInput, TsdfBudgetOfAFreshFolderLeavesNothing) {
+  const std::string out = dir_.File("fresh");
+  const CommandResult run = RunBundlekit(
+      "reconstruct " + SequenceArgs() + " --out " + Quote(out) +
+      " --set frames.dense.width=16 --set frames.dense.height=12 --quiet"
+      " --set tsdf.voxel_size=0.0005 --set tsdf.max_memory_mb=20");
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_TRUE(Contains(run.output, "nothing was written")) << run.output;
+  EXPECT_EQ(ListFolder(out), std::vector<std::string>{});
+}
+
+TEST_F(HostileInput, NegativeMemoryBudgetIsAConfigError) {
+  ExpectRejected(Reconstruct("--set tsdf.max_memory_mb=-1"), 2,
+                 {"tsdf.max_memory_mb = -1"});
+}
+
+// --- 3. voxel size -----------------------------------------------------------
+
+TEST_F(HostileInput, AbsurdlyFineVoxelsAreAConfigError) {
+  ExpectRejected(Reconstruct("--set tsdf.voxel_size=1e-7"), 2,
+                 {"tsdf.voxel_size = 1e-07", "tsdf.max_depth"});
+  ExpectRejected(Track("--set tsdf.voxel_size=1e-6"), 2,
+                 {"tsdf.voxel_size = 1e-06"});
+}
+
+}  // namespace
+}  // namespace testing
+}  // namespace bundle
+
+int main(int argc, char** argv) {
+  ::testing::InitGoogleTest(&argc, argv);
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s PATH_TO_BUNDLEKIT\n", argv[0]);
+    return 2;
+  }
+  bundle::testing::SetBundlekitPath(argv[1]);
+  return RUN_ALL_TESTS();
+}
