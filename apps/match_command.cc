@@ -39,6 +39,7 @@
 
 #include "apps/commands.h"
 #include "apps/front_end_config.h"
+#include "apps/pipeline_config.h"
 #include "apps/sequence_options.h"
 #include "libbundle/correspondences/front_end.h"
 #include "libbundle/io/config.h"
@@ -117,22 +118,17 @@ StatusOr<std::vector<FramePair>> ParsePairs(const std::string& spec,
   return pairs;
 }
 
-// Front-end options: in-class defaults, then --config, then --set. Keys of
-// other sections (a full pipeline config) are ignored; unknown keys in the
-// front-end sections are errors.
+// Front-end options: in-class defaults, then --config, then --set. The
+// whole config is read and checked as reconstruct and track do (unknown keys
+// and bad values anywhere are errors, exit 2); match uses the front end.
 Status LoadOptions(const MatchArgs& args, FrontEndOptions* options) {
   Config config;
   if (!args.config.empty()) BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.overrides));
-  BUNDLE_RETURN_IF_ERROR(ReadFrontEndConfig(&config, options));
-  for (const std::string& key : config.Keys()) {
-    const std::string section = key.substr(0, key.find('.'));
-    if (section != "frames" && section != "features" && section != "matching" &&
-        section != "filters") {
-      config.MarkConsumed(key);
-    }
-  }
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  PipelineOptions pipeline;
+  pipeline.bundling.front_end = *options;
+  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, &pipeline, nullptr));
+  *options = pipeline.bundling.front_end;
   options->frames.num_threads = 1;  // frames are processed in parallel
   return ValidateOptions(*options);
 }

@@ -199,4 +199,16 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   return Status::Ok();
 }
 
+Status ReadWholeConfig(Config* config, PipelineOptions* pipeline,
+                       TrackerOptions* tracking) {
+  TrackerOptions scratch;
+  TrackerOptions* track = tracking != nullptr ? tracking : &scratch;
+  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(config, pipeline));
+  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(config, track));
+  BUNDLE_RETURN_IF_ERROR(config->CheckAllConsumed());
+  BUNDLE_RETURN_IF_ERROR(ValidateOptions(*pipeline));
+  track->tsdf = pipeline->tsdf;
+  return ValidateOptions(*track);
+}
+
 }  // namespace bundle

@@ -11,6 +11,7 @@
 #include "libbundle/bundling/bundling_options.h"
 #include "libbundle/io/config.h"
 #include "libbundle/synth/synthetic_sequence.h"
+#include "libbundle/tracking/tracker.h"
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/tsdf/tsdf_volume.h"
 #include "libbundle/util/status.h"
@@ -36,6 +37,15 @@ struct PipelineOptions {
 // errors name key and origin; unknown keys are left for CheckAllConsumed.
 // The front-end sections go through apps/front_end_config.h.
 Status ReadPipelineOptions(Config* config, PipelineOptions* options);
+
+// The whole config a bundlekit command is given, read and checked the same
+// way by every command (reconstruct, track, match): every section above and
+// tracking: (apps/tracking_config.h) into *pipeline and *tracking (nullptr:
+// read, checked and dropped), then CheckAllConsumed (unknown keys) and both
+// Validate()s (tracking.tsdf = pipeline->tsdf). InvalidArgument naming the
+// key and its origin.
+Status ReadWholeConfig(Config* config, PipelineOptions* pipeline,
+                       TrackerOptions* tracking);
 
 // Reads every SetSolverOption key present under `section`.solver (e.g.
 // "global.solver.type"; the root section reads "solver.type"). Bad values

@@ -87,14 +87,9 @@ Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options) {
     }
   }
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.sets));
-  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, options));
   // tracking: is `bundlekit track`'s section; read and checked here too so
   // that one config file serves both commands.
-  TrackerOptions tracking;
-  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, &tracking));
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
-  tracking.tsdf = options->tsdf;
-  BUNDLE_RETURN_IF_ERROR(ValidateOptions(tracking));
+  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, options, nullptr));
   options->bundling.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->mesh.num_threads = args.threads;

@@ -108,10 +108,7 @@ Status LoadOptions(const TrackArgs& args, TrackerOptions* options) {
   if (!sets.ok()) return sets.status();
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(*sets));
   PipelineOptions pipeline;
-  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, &pipeline));
-  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, options));
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
-  options->tsdf = pipeline.tsdf;
+  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, &pipeline, options));
   options->icp.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->raycast.num_threads = args.threads;

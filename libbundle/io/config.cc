@@ -4,7 +4,9 @@
 #include <cfloat>
 #include <climits>
 #include <cmath>
+#include <sstream>
 
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "libbundle/io/embedded_configs.h"
@@ -75,6 +77,90 @@ bool ParseInt32(const std::string& text, int* value) {
   return true;
 }
 
+// Configs are small trees: a YAML text with more nodes than this is not one.
+constexpr int64_t kMaxConfigNodes = 100000;
+// Unknown keys listed in one message; the rest are counted.
+constexpr int kMaxListedUnknownKeys = 10;
+
+// Walks the parser's events (nothing is built, so nothing is expanded) and
+// refuses anchors and aliases, which yaml-cpp expands when a tree is walked:
+// a kilobyte of nested aliases ("billion laughs") becomes billions of keys.
+class ConfigEventCheck : public YAML::EventHandler {
+ public:
+  void OnDocumentStart(const YAML::Mark&) override {}
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    Node(mark, anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t) override {
+    Fail(mark,
+         "YAML aliases (*name) are not allowed in configs; "
+         "write the value out");
+  }
+  void OnScalar(const YAML::Mark& mark, const std::string&,
+                YAML::anchor_t anchor, const std::string&) override {
+    Node(mark, anchor);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&,
+                       YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    Node(mark, anchor);
+  }
+  void OnSequenceEnd() override {}
+  void OnMapStart(const YAML::Mark& mark, const std::string&,
+                  YAML::anchor_t anchor, YAML::EmitterStyle::value) override {
+    Node(mark, anchor);
+  }
+  void OnMapEnd() override {}
+
+  bool failed() const { return failed_; }
+  int line() const { return line_; }  // 1-based
+  const std::string& message() const { return message_; }
+
+ private:
+  void Node(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (anchor != YAML::NullAnchor) {
+      Fail(mark,
+           "YAML anchors (&name) are not allowed in configs; "
+           "write the values out");
+    } else if (++num_nodes_ > kMaxConfigNodes) {
+      Fail(mark, "more than " + std::to_string(kMaxConfigNodes) +
+                     " YAML nodes; that is no bundlekit config");
+    }
+  }
+  void Fail(const YAML::Mark& mark, const std::string& message) {
+    if (failed_) return;
+    failed_ = true;
+    line_ = mark.line + 1;
+    message_ = message;
+  }
+
+  int64_t num_nodes_ = 0;
+  bool failed_ = false;
+  int line_ = 0;
+  std::string message_;
+};
+
+// Ok, or InvalidArgument("<source>:<line>: <why>") for YAML text that must not
+// be loaded (anchors, aliases, too many nodes). Syntax errors are left to
+// YAML::Load, which reports them the same way.
+Status CheckConfigEvents(const std::string& yaml, const std::string& source,
+                         bool with_line) {
+  std::istringstream in(yaml);
+  ConfigEventCheck check;
+  try {
+    YAML::Parser parser(in);
+    while (!check.failed() && parser.HandleNextDocument(check)) {
+    }
+  } catch (const YAML::Exception&) {
+    if (!check.failed()) return Status::Ok();
+  }
+  if (!check.failed()) return Status::Ok();
+  return InvalidArgument(
+      (with_line ? source + ":" + std::to_string(check.line()) : source) +
+      ": " + check.message());
+}
+
 }  // namespace
 
 Config::Config() = default;
@@ -114,6 +200,7 @@ Status Config::AddEmbedded(const std::string& path) {
 }
 
 Status Config::AddString(const std::string& yaml, const std::string& source) {
+  BUNDLE_RETURN_IF_ERROR(CheckConfigEvents(yaml, source, /*with_line=*/true));
   YAML::Node root;
   try {
     root = YAML::Load(yaml);
@@ -187,6 +274,7 @@ Status Config::ApplyOverride(const std::string& assignment) {
   }
   const std::string value = assignment.substr(eq + 1);
   const std::string source = "--set " + assignment;
+  BUNDLE_RETURN_IF_ERROR(CheckConfigEvents(value, source, /*with_line=*/false));
   YAML::Node node;
   try {
     node = YAML::Load(value);
@@ -397,8 +485,10 @@ void Config::MarkConsumed(const std::string& key) {
 Status Config::CheckAllConsumed() const {
   if (!first_error_.ok()) return first_error_;
   std::string message;
+  int num_unknown = 0;
   for (const auto& [key, entry] : entries_) {
     if (entry->consumed) continue;
+    if (++num_unknown > kMaxListedUnknownKeys) continue;
     if (!message.empty()) message += "; ";
     message += "unknown config key '" + key + "' (" + entry->origin + ")";
     std::string best;
@@ -413,6 +503,11 @@ Status Config::CheckAllConsumed() const {
     if (!best.empty()) message += "; did you mean '" + best + "'?";
   }
   if (message.empty()) return Status::Ok();
+  if (num_unknown > kMaxListedUnknownKeys) {
+    message += "; and " + std::to_string(num_unknown - kMaxListedUnknownKeys) +
+               " more unknown keys (" + std::to_string(num_unknown) +
+               " in all)";
+  }
   return InvalidArgument(message);
 }
 

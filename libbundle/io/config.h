@@ -20,12 +20,16 @@
 // Errors (all InvalidArgument, i.e. exit code 2):
 //   - a config file that is missing or unreadable, naming it;
 //   - YAML syntax errors and duplicate keys, with file:line;
+//   - YAML anchors and aliases (&a, *a), refused before anything is loaded
+//     (yaml-cpp would expand nested aliases into billions of keys), and texts
+//     of more than 100000 nodes, with file:line;
 //   - a wrong type: "tsdf.voxel_size: expected a number, got 'abc'
 //     (default.yaml:12)"; Get returns it and the Config also remembers the
 //     first one, so CheckAllConsumed reports it even when the caller ignored
 //     the returned Status;
 //   - CheckAllConsumed: every key no Get asked for, with its origin and the
-//     closest key that was asked for ("did you mean 'tsdf.voxel_size'?").
+//     closest key that was asked for ("did you mean 'tsdf.voxel_size'?"); the
+//     first 10 are listed, the rest counted.
 #ifndef LIBBUNDLE_IO_CONFIG_H_
 #define LIBBUNDLE_IO_CONFIG_H_
 

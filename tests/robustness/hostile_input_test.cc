@@ -107,6 +107,51 @@ TEST_F(HostileInput, AbsurdlyFineVoxelsAreAConfigError) {
                  {"tsdf.voxel_size = 1e-06"});
 }
 
+// --- 4. YAML -----------------------------------------------------------------
+
+TEST_F(HostileInput, YamlAliasesAreRefusedWithTheirLine) {
+  // Three levels of a "billion laughs": harmless here, refused all the same
+  // (nine levels of this expand to 10^9 keys on load).
+  WriteTextFile(dir_.File("laughs.yaml"),
+                "tsdf:\n"
+                "  voxel_size: 0.01\n"
+                "a: &a {x0: 1, x1: 1, x2: 1}\n"
+                "b: &b {y0: *a, y1: *a, y2: *a}\n"
+                "c: {z0: *b, z1: *b, z2: *b}\n");
+  const std::string config = " --config " + Quote(dir_.File("laughs.yaml"));
+  ExpectRejected(Reconstruct(config), 2, {"laughs.yaml:3:", "anchors"});
+  ExpectRejected(Track(config), 2, {"laughs.yaml:3:", "anchors"});
+  ExpectRejected(Match(config), 2, {"laughs.yaml:3:", "anchors"});
+  ExpectRejected(Reconstruct("--set 'tsdf={a: &x 1, b: *x}'"), 2,
+                 {"--set tsdf=", "anchors"});
+}
+
+TEST_F(HostileInput, ManyUnknownKeysAreCountedNotAllListed) {
+  std::string yaml = "junk:\n";
+  for (int i = 0; i < 50; ++i) {
+    yaml += "  key_" + std::to_string(100 + i) + ": 1\n";
+  }
+  WriteTextFile(dir_.File("junk.yaml"), yaml);
+  const CommandResult run =
+      Reconstruct("--config " + Quote(dir_.File("junk.yaml")));
+  ExpectRejected(run, 2, {"junk.key_100", "and 40 more unknown keys (50"});
+  EXPECT_FALSE(Contains(run.output, "junk.key_149")) << run.output;
+}
+
+// --- 6. match checks the whole config ----------------------------------------
+
+TEST_F(HostileInput, MatchRejectsWhatReconstructRejects) {
+  ExpectRejected(Match("--set filter.min_surface_area=0.02"), 2,
+                 {"unknown config key 'filter.min_surface_area'",
+                  "did you mean 'filters.min_surface_area'"});
+  ExpectRejected(Match("--set no_such.key=1"), 2,
+                 {"unknown config key 'no_such.key'"});
+  WriteTextFile(dir_.File("bad.yaml"), "tsdf:\n  voxel_size: -1\n");
+  ExpectRejected(Match("--config " + Quote(dir_.File("bad.yaml"))), 2,
+                 {"tsdf.voxel_size = -1"});
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("match")));
+}
+
 }  // namespace
 }  // namespace testing
 }  // namespace bundle
