@@ -1,3 +1,5 @@
+#include <climits>
+#include <filesystem>
 #include <iostream>
 
 #include <ceres/version.h>
@@ -5,6 +7,10 @@
 #include <opencv2/core/version.hpp>
 
 #include "apps/commands.h"
+#include "libbundle/io/camera_presets.h"
+#include "libbundle/util/file_util.h"
+#include "libbundle/util/parallel_for.h"
+#include "libbundle/util/string_util.h"
 
 #ifndef BUNDLE_VERSION
 #define BUNDLE_VERSION "unknown"
@@ -17,6 +23,75 @@ int ReportStatus(const std::string& command, const Status& status) {
     std::cerr << "bundlekit " << command << ": " << status.ToString() << "\n";
   }
   return ExitCodeFor(status);
+}
+
+CLI::Option* AddThreadsOption(CLI::App* command, int* threads,
+                              const std::string& description) {
+  const CLI::Validator range(
+      [](std::string& text) -> std::string {
+        long long value = 0;
+        std::string error;
+        if (!ParseInt(text, &value) || value < INT_MIN || value > INT_MAX) {
+          return "--threads = " + text +
+                 "; must be an integer: 0 (all) or 1.." +
+                 std::to_string(MaxNumThreads());
+        }
+        if (!ValidateNumThreads("--threads", static_cast<int>(value), &error)) {
+          return error;
+        }
+        return "";
+      },
+      "0 (all) or 1.." + std::to_string(MaxNumThreads()));
+  return command->add_option("--threads", *threads, description)
+      ->check(range)
+      ->capture_default_str();
+}
+
+CLI::Option* AddFrameCountOption(CLI::App* command, const std::string& name,
+                                 int* frames, const std::string& description) {
+  const CLI::Validator non_negative(
+      [name](std::string& text) -> std::string {
+        long long value = 0;
+        if (!ParseInt(text, &value) || value < 0 || value > INT_MAX) {
+          return name + " = " + text + "; must be an integer >= 0 (0 = all)";
+        }
+        return "";
+      },
+      "N >= 0");
+  return command->add_option(name, *frames, description)->check(non_negative);
+}
+
+CLI::Validator ReadableFile() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        const Status readable = CheckReadableFile(path);
+        return readable.ok() ? "" : readable.message();
+      },
+      "FILE");
+}
+
+CLI::Validator ReadableCameraFile() {
+  return CLI::Validator(
+      [](std::string& value) -> std::string {
+        if (!IsCameraPath(value)) return "";
+        const Status readable = CheckReadableFile(value);
+        return readable.ok() ? "" : readable.message();
+      },
+      "PRESET|FILE");
+}
+
+CLI::Validator OutputFolder() {
+  return CLI::Validator(
+      [](std::string& path) -> std::string {
+        if (path.empty()) return "must name a folder, got ''";
+        std::error_code ec;
+        if (std::filesystem::exists(path, ec) &&
+            !std::filesystem::is_directory(path, ec)) {
+          return "'" + path + "' exists and is not a folder";
+        }
+        return "";
+      },
+      "DIR");
 }
 
 void AddVersionCommand(CLI::App* app, int* exit_code) {
@@ -37,7 +112,10 @@ void AddHelpCommand(CLI::App* app, int* exit_code) {
   sub->add_option("command", *command, "Command to describe");
   sub->callback([app, command, exit_code] {
     if (command->empty()) {
-      std::cout << app->help();
+      // Not app->help(): CLI11 delegates that to the selected subcommand,
+      // which here is `help` itself.
+      std::cout << app->get_formatter()->make_help(app, app->get_name(),
+                                                   CLI::AppFormatMode::Normal);
       *exit_code = 0;
       return;
     }

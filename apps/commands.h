@@ -24,6 +24,28 @@ void AddMatchCommand(CLI::App* app, int* exit_code);
 void AddSolveCommand(CLI::App* app, int* exit_code);
 void AddCompareCommand(CLI::App* app, int* exit_code);
 
+// Adds `--threads` to a command: 0 (all) or 1..MaxNumThreads()
+// (parallel_for.h); anything else is a usage error (exit 2) naming --threads.
+CLI::Option* AddThreadsOption(CLI::App* command, int* threads,
+                              const std::string& description);
+
+// Adds a frame-count option such as `--frames N` (0 = all); a negative or
+// non-integer N is a usage error (exit 2) naming the option.
+CLI::Option* AddFrameCountOption(CLI::App* command, const std::string& name,
+                                 int* frames, const std::string& description);
+
+// CLI11 checks for options that name an input file (--config,
+// --groundtruth, eval --gt ...): the value must name a readable file, not a
+// folder (CheckReadableFile), else it is a usage error (exit 2) such as
+// "--groundtruth: 'X' is a directory". ReadableCameraFile checks --camera
+// only when it is a path (IsCameraPath), not a preset name; it is for
+// commands without a sequence (synth): with one, OpenSequence checks the
+// sequence first and reports a bad camera as InvalidArgument itself.
+CLI::Validator ReadableFile();
+CLI::Validator ReadableCameraFile();
+// For --out FOLDER: not empty, and not an existing non-folder (exit 2).
+CLI::Validator OutputFolder();
+
 // Prints "bundlekit <command>: <status message>" to stderr and returns the
 // exit code for it.
 int ReportStatus(const std::string& command, const Status& status);

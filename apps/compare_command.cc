@@ -628,7 +628,7 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
                   "Solver configs: YAML files or embedded names such as "
                   "solvers/gn_cholmod.yaml")
       ->required();
-  sub->add_option("--out", args->out, "Output folder");
+  sub->add_option("--out", args->out, "Output folder")->check(OutputFolder());
   sub->add_option("--pipeline-config", args->pipeline_config,
                   "Pipeline config for a SEQUENCE (default: the embedded "
                   "configs/default.yaml)");
@@ -639,11 +639,10 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
                   "auto | tum | icl | 7scenes | redwood | sens")
       ->capture_default_str();
   sub->add_option("--camera", args->camera, "Camera preset or YAML file");
-  sub->add_option("--frames", args->frames,
-                  "Use the first N frames of a SEQUENCE (0 = all)");
-  sub->add_option("--threads", args->threads,
-                  "Threads for bundling and every solver (0 = each config's)")
-      ->capture_default_str();
+  AddFrameCountOption(sub, "--frames", &args->frames,
+                      "Use the first N frames of a SEQUENCE (0 = all)");
+  AddThreadsOption(sub, &args->threads,
+                   "Threads for bundling and every solver (0 = each config's)");
   sub->add_flag("--no-reference", args->no_reference,
                 "Skip the CHOLMOD reference solves (no gap column)");
   sub->add_flag("--dry-run", args->dry_run,

@@ -307,8 +307,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   auto args = std::make_shared<EvalArgs>();
   sub->add_option("--gt", args->gt,
                   "Ground-truth trajectory (TUM 'ts tx ty tz qx qy qz qw', or "
-                  ".log)");
-  sub->add_option("--est", args->est, "Estimated trajectory (same formats)");
+                  ".log)")
+      ->check(ReadableFile());
+  sub->add_option("--est", args->est, "Estimated trajectory (same formats)")
+      ->check(ReadableFile());
   sub->add_option("--format", args->format,
                   "Trajectory format: tum, log, or auto (by extension)")
       ->check(CLI::IsMember({"auto", "tum", "log"}))
@@ -334,9 +336,12 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--plot", args->plot,
                   "Write an SVG plot (top view and ATE per frame)");
   sub->add_option("--out", args->out,
-                  "Also write report.json and report.html (plots) here");
-  sub->add_option("--mesh", args->mesh, "Estimated mesh (PLY)");
-  sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)");
+                  "Also write report.json and report.html (plots) here")
+      ->check(OutputFolder());
+  sub->add_option("--mesh", args->mesh, "Estimated mesh (PLY)")
+      ->check(ReadableFile());
+  sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)")
+      ->check(ReadableFile());
   sub->add_option("--mesh-threshold", args->mesh_threshold,
                   "Distance for precision/completeness, metres")
       ->capture_default_str();

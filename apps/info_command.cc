@@ -42,8 +42,10 @@ std::string CameraLine(const CameraIntrinsics& camera) {
   return out.str();
 }
 
-// Prints the report; returns the exit code (1 when frame 0 cannot be read).
-int PrintInfo(const SequenceReader& reader, std::ostream& out) {
+// Prints the report to `out`; returns the exit code (1 when frame 0 cannot be
+// read, with the reason also on `err`: scripts read stderr, not the listing).
+int PrintInfo(const SequenceReader& reader, std::ostream& out,
+              std::ostream& err) {
   const SequenceInfo& info = reader.info();
   const int n = reader.NumFrames();
   out << "sequence:      " << info.path << "\n"
@@ -66,6 +68,8 @@ int PrintInfo(const SequenceReader& reader, std::ostream& out) {
         << " (frame 0)\n";
   } else {
     out << "resolution:    unknown: " << first.status().message() << "\n";
+    err << "bundlekit info: cannot read frame 0: " << first.status().message()
+        << "\n";
     exit_code = 1;
   }
   out << "camera:        " << CameraLine(info.camera) << "\n"
@@ -132,7 +136,7 @@ void AddInfoCommand(CLI::App* app, int* exit_code) {
       *exit_code = ReportStatus("info", reader.status());
       return;
     }
-    *exit_code = PrintInfo(**reader, std::cout);
+    *exit_code = PrintInfo(**reader, std::cout, std::cerr);
   });
 }
 

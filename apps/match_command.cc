@@ -435,14 +435,17 @@ void AddMatchCommand(CLI::App* app, int* exit_code) {
                   "I,J | chunk:START,END (all pairs within) | all-to:K (K "
                   "against every earlier frame)")
       ->required();
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_option("--config", args->config,
                   "YAML config; its frames/features/matching/filters "
-                  "sections are used");
+                  "sections are used")
+      ->check(ReadableFile());
   sub->add_option(
       "--set", args->overrides,
       "Override a config key, e.g. --set filters.min_surface_area=0.02");
-  sub->add_option("--threads", args->threads, "Threads (0 = all)");
+  AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
   AddSequenceOptions(sub, &args->sequence_options);
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("match", RunMatch(*args));

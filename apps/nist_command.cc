@@ -94,7 +94,8 @@ void AddNistCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--solver", args->solver, "lm | gn | lbfgs | ceres")
       ->capture_default_str();
   sub->add_option("--config", args->config,
-                  "YAML with solver.* keys (solvers/solver_options.h)");
+                  "YAML with solver.* keys (solvers/solver_options.h)")
+      ->check(ReadableFile());
   sub->add_option("--set", args->overrides,
                   "Override a key, e.g. --set solver.max_iterations=200");
   sub->callback(

@@ -2,6 +2,7 @@
 
 #include "apps/front_end_config.h"
 #include "apps/tracking_config.h"
+#include "libbundle/util/parallel_for.h"
 #include "solvers/solver_options.h"
 
 namespace bundle {
@@ -63,6 +64,17 @@ Status ReadNamed(const ConfigSection& s, const std::string& key, Enum* value,
   return Status::Ok();
 }
 
+// The range of a thread-count key (parallel_for.h), with its origin.
+Status CheckNumThreads(const ConfigSection& section, const std::string& key,
+                       int num_threads) {
+  std::string error;
+  if (ValidateNumThreads(section.Key(key), num_threads, &error)) {
+    return Status::Ok();
+  }
+  return InvalidArgument(error + " (" +
+                         section.config()->Origin(section.Key(key)) + ")");
+}
+
 }  // namespace
 
 Status ReadSolverSection(const ConfigSection& s, SolverOptions* solver) {
@@ -78,7 +90,7 @@ Status ReadSolverSection(const ConfigSection& s, SolverOptions* solver) {
                              s.config()->Origin(section.Key(key)) + ")");
     }
   }
-  return Status::Ok();
+  return CheckNumThreads(section, "num_threads", solver->num_threads);
 }
 
 PipelineOptions::PipelineOptions() {
@@ -111,6 +123,8 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(
       bundling.Get("verify_min_valid_fraction", &b.verify_min_valid_fraction));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("num_threads", &b.num_threads));
+  BUNDLE_RETURN_IF_ERROR(
+      CheckNumThreads(bundling, "num_threads", b.num_threads));
   BUNDLE_RETURN_IF_ERROR(
       bundling.Get("global_max_candidates", &b.global_max_candidates));
   BUNDLE_RETURN_IF_ERROR(bundling.Get("icp_fallback", &b.icp_fallback));

@@ -400,21 +400,24 @@ void AddReconstructCommand(CLI::App* app, int* exit_code) {
   sub->add_option("sequence", args->sequence,
                   "Sequence folder or file (TUM, ICL-NUIM, 7-Scenes, Redwood, "
                   ".sens); omitted: the synthetic scene");
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_option("--config", args->config,
-                  "YAML config (default: the embedded configs/default.yaml)");
+                  "YAML config (default: the embedded configs/default.yaml)")
+      ->check(ReadableFile());
   sub->add_option("--set", args->sets, "Override a config key: key=value")
       ->take_all();
   sub->add_option("--format", args->format,
                   "auto | tum | icl | 7scenes | redwood | sens")
       ->capture_default_str();
   sub->add_option("--camera", args->camera, "Camera preset or YAML file");
-  sub->add_option("--frames", args->frames,
-                  "Use the first N frames (0 = all; synthetic: its length)");
+  AddFrameCountOption(
+      sub, "--frames", &args->frames,
+      "Use the first N frames (0 = all; synthetic: its length)");
   sub->add_flag("--save-problem", args->save_problem,
                 "Also write the global bundling problem (global_problem.bin)");
-  sub->add_option("--threads", args->threads, "Threads (0 = all)")
-      ->capture_default_str();
+  AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
   sub->add_flag("--quiet", args->quiet, "No progress or summary");
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("reconstruct", RunReconstruct(*args));

@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "apps/commands.h"
 #include "libbundle/io/camera_presets.h"
 
 namespace bundle {
@@ -27,11 +28,15 @@ void AddSequenceOptions(CLI::App* command, SequenceOptions* options) {
       ->add_option("--depth-scale", options->depth_scale,
                    "Raw depth units per metre (default: the format's own)")
       ->check(CLI::PositiveNumber);
-  command->add_option("--groundtruth", options->groundtruth,
-                      "Ground-truth trajectory (TUM or .log) replacing the "
-                      "sequence's own");
-  command->add_option("--associations", options->associations,
-                      "TUM/ICL associations file to pair frames with");
+  command
+      ->add_option("--groundtruth", options->groundtruth,
+                   "Ground-truth trajectory (TUM or .log) replacing the "
+                   "sequence's own")
+      ->check(ReadableFile());
+  command
+      ->add_option("--associations", options->associations,
+                   "TUM/ICL associations file to pair frames with")
+      ->check(ReadableFile());
   command
       ->add_option("--association", options->association_mode,
                    "Pairing of rgb.txt and depth.txt: nearest (every colour "

@@ -154,7 +154,9 @@ void AddSolveCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--set", args->sets,
                   "Override a key of the config: solver.key=value")
       ->take_all();
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_flag("--quiet", args->quiet, "No summary line");
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("solve", RunSolve(*args));

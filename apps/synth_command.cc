@@ -75,7 +75,9 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
       "Render a synthetic RGB-D sequence with exact ground truth (TUM layout, "
       "gt_mesh.ply, scene.json)");
   auto args = std::make_shared<SynthArgs>();
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_option("--scene", args->scene, "room | desk | corridor | half_plain")
       ->capture_default_str();
   sub->add_option("--trajectory", args->trajectory, "loop | sweep | fast")
@@ -91,13 +93,13 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--camera", args->camera,
                   "Camera preset or YAML; its distortion (e.g. tum_fr1) is "
                   "applied to the colour images")
+      ->check(ReadableCameraFile())
       ->capture_default_str();
   sub->add_option("--motion-blur", args->motion_blur,
                   "Colour sub-frame samples (1 = no motion blur)")
       ->capture_default_str();
   sub->add_flag("--no-mesh", args->no_mesh, "Skip gt_mesh.ply");
-  sub->add_option("--threads", args->threads, "Threads (0 = all)")
-      ->capture_default_str();
+  AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
   sub->add_flag("--quiet", args->quiet, "No progress or summary");
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("synth", RunSynth(*args));

@@ -125,10 +125,6 @@ Status RunTrack(const TrackArgs& args) {
   Timer total;
   TrackerOptions options;
   BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options));
-  if (args.max_frames < 0) {
-    return InvalidArgument("--max-frames = " + std::to_string(args.max_frames) +
-                           "; must be >= 0 (0 = all)");
-  }
   StatusOr<std::unique_ptr<SequenceReader>> opened =
       OpenSequence(args.sequence, args.sequence_options);
   if (!opened.ok()) return opened.status();
@@ -301,10 +297,14 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
       "track", "Dense ICP tracking (KinectFusion baseline) of a sequence");
   command->add_option("sequence", args->sequence, "Sequence folder or file")
       ->required();
-  command->add_option("--out", args->out, "Output folder")->required();
-  command->add_option("--config", args->config,
-                      "YAML config (default: the embedded "
-                      "configs/default.yaml); its tracking: section");
+  command->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
+  command
+      ->add_option("--config", args->config,
+                   "YAML config (default: the embedded "
+                   "configs/default.yaml); its tracking: section")
+      ->check(ReadableFile());
   command->add_option("--set", args->sets,
                       "Override a config key, e.g. "
                       "--set tracking.icp.metric=symmetric (repeatable)");
@@ -312,7 +312,7 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
                       "Shortcut: icp (tracking.mode=frame_to_frame), "
                       "icp-model (frame_to_model), rgbd (frame_to_model + "
                       "tracking.icp.color_weight=0.01); default: the config");
-  command->add_option("--max-frames", args->max_frames,
+  AddFrameCountOption(command, "--max-frames", &args->max_frames,
                       "Track only the first N frames (0 = all)");
   command
       ->add_option("--downsample", args->downsample,
@@ -324,7 +324,7 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
       ->add_option("--voxel-size", args->voxel_size,
                    "Shortcut for tsdf.voxel_size, metres")
       ->check(CLI::PositiveNumber);
-  command->add_option("--threads", args->threads, "Threads (0 = all)");
+  AddThreadsOption(command, &args->threads, "Threads (0 = all)");
   command->add_flag("--quiet", args->quiet, "No progress or summary");
   AddSequenceOptions(command, &args->sequence_options);
   command->callback([args, exit_code]() {

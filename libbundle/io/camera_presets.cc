@@ -56,18 +56,20 @@ StatusOr<CameraIntrinsics> CameraPreset(const std::string& name) {
   return camera;
 }
 
+bool IsCameraPath(const std::string& preset_or_path) {
+  std::error_code ec;
+  return std::filesystem::exists(preset_or_path, ec) ||
+         preset_or_path.find('/') != std::string::npos ||
+         EndsWith(preset_or_path, ".yaml") || EndsWith(preset_or_path, ".yml");
+}
+
 StatusOr<CameraIntrinsics> LoadCamera(const std::string& preset_or_path) {
   if (preset_or_path.empty()) {
     return InvalidArgument("camera = ''; expected a preset (" +
                            Join(CameraPresetNames()) +
                            ") or a path to a camera .yaml file");
   }
-  std::error_code ec;
-  const bool is_path = std::filesystem::is_regular_file(preset_or_path, ec) ||
-                       preset_or_path.find('/') != std::string::npos ||
-                       EndsWith(preset_or_path, ".yaml") ||
-                       EndsWith(preset_or_path, ".yml");
-  if (!is_path) return CameraPreset(preset_or_path);
+  if (!IsCameraPath(preset_or_path)) return CameraPreset(preset_or_path);
   StatusOr<std::string> text = ReadFileToString(preset_or_path);
   if (!text.ok()) {
     return Status(text.status().code(),

@@ -27,6 +27,9 @@ std::vector<std::string> CameraPresetNames();
 // there is none. The result's `name` is the preset name.
 StatusOr<CameraIntrinsics> CameraPreset(const std::string& name);
 
+// True when LoadCamera reads `preset_or_path` as a path (rule below).
+bool IsCameraPath(const std::string& preset_or_path);
+
 // A preset name or a path to a camera YAML file. An argument that names an
 // existing file, contains '/' or ends in .yaml/.yml is a path; anything else
 // must be a preset. Errors: InvalidArgument for an unknown preset or a bad

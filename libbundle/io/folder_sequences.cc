@@ -55,8 +55,12 @@ constexpr double kFrameRate = 30.0;
 // A rigid 4x4 world_from_cam from a 7-Scenes .pose.txt (4 lines of 4
 // numbers). The rotation is re-orthonormalised (the files hold floats).
 StatusOr<Pose3d> ReadPoseMatrix(const std::string& path) {
+  const Status readable = CheckReadableFile(path);
+  if (!readable.ok()) {
+    return Status(readable.code(), "pose file " + readable.message());
+  }
   std::ifstream in(path);
-  if (!in) return NotFound("pose file '" + path + "' does not exist");
+  if (!in) return IoError("pose file '" + path + "' cannot be opened");
   Eigen::Matrix4d m;
   std::string line;
   int row = 0;

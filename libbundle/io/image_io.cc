@@ -61,8 +61,8 @@ StatusOr<std::string> ReadImageBytes(const std::string& path,
   }
   StatusOr<std::string> bytes = ReadFileToString(path);
   if (!bytes.ok()) {
-    return Status(bytes.status().code(),
-                  what + " '" + path + "': " + bytes.status().message());
+    // The message names the path ("'X' is a directory").
+    return Status(bytes.status().code(), what + " " + bytes.status().message());
   }
   if (bytes->empty()) {
     return DataError(what + " '" + path + "' is empty");

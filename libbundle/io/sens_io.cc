@@ -296,7 +296,7 @@ ReaderOr OpenSensSequence(const std::string& input,
     }
     path = JoinPath(input, found[0]);
   }
-  if (!IsFile(path)) return NotFound("'" + path + "' does not exist");
+  BUNDLE_RETURN_IF_ERROR(CheckReadableFile(path));
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return IoError("cannot open '" + path + "'");
   const uint64_t file_size = static_cast<uint64_t>(in.tellg());

@@ -205,8 +205,12 @@ Status ChooseCamera(const SequenceOptions& options,
                     const CameraIntrinsics* from_data,
                     const std::string& data_reason, SequenceInfo* info) {
   if (!options.camera.empty()) {
+    // The camera is an option value: a file that is missing or a folder is
+    // bad usage like an unknown preset (InvalidArgument, exit 2).
     StatusOr<CameraIntrinsics> camera = LoadCamera(options.camera);
-    if (!camera.ok()) return camera.status();
+    if (!camera.ok()) {
+      return InvalidArgument("camera: " + camera.status().message());
+    }
     info->camera = *camera;
     info->camera_reason = "given explicitly (camera = " + options.camera + ")";
     return Status::Ok();
@@ -335,6 +339,17 @@ StatusOr<std::string> DetectSequenceFormat(const std::string& path) {
     const bool icl =
         HasGtFreiburg(files) || (std::isfinite(first) && first < 1e6);
     return std::string(icl ? "icl" : "tum");
+  }
+  // One TUM list without the other is a broken TUM folder, not another
+  // format: a TUM folder also holds rgb/ and depth/, which would read as
+  // Redwood and fail later for reasons that do not point here.
+  if (has("rgb.txt") != has("depth.txt")) {
+    const bool rgb = has("rgb.txt");
+    return DataError("sequence folder '" + path + "': " +
+                     (rgb ? "rgb.txt present but depth.txt missing"
+                          : "depth.txt present but rgb.txt missing") +
+                     " (a TUM folder needs both lists, or an associations "
+                     "file)");
   }
   if (has("frame-000000.color.png")) return std::string("7scenes");
   const bool color_dir =

@@ -32,7 +32,7 @@ struct TimestampList {
 // Parses "timestamp filename" lines ('#' comments, blank lines skipped).
 // Timestamps must be finite and strictly increasing.
 StatusOr<TimestampList> ReadTimestampList(const std::string& path) {
-  if (!IsFile(path)) return NotFound("'" + path + "' does not exist");
+  BUNDLE_RETURN_IF_ERROR(CheckReadableFile(path));
   std::ifstream in(path);
   if (!in) return IoError("cannot open '" + path + "'");
   TimestampList list;
@@ -150,7 +150,7 @@ std::vector<Pair> AssociateNearest(const std::vector<ListEntry>& color,
 // the depth column).
 StatusOr<std::vector<Pair>> ReadAssociations(
     const std::string& path, std::vector<std::string>* comments) {
-  if (!IsFile(path)) return NotFound("'" + path + "' does not exist");
+  BUNDLE_RETURN_IF_ERROR(CheckReadableFile(path));
   std::ifstream in(path);
   if (!in) return IoError("cannot open '" + path + "'");
   std::vector<Pair> pairs;

@@ -28,13 +28,27 @@ Status SyncFile(const std::string& path) {
 
 }  // namespace
 
-StatusOr<std::string> ReadFileToString(const std::string& path) {
+Status CheckReadableFile(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    return NotFound(path + ": no such file");
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) {
+    return NotFound("'" + path + "' does not exist");
   }
+  if (std::filesystem::is_directory(status)) {
+    return IoError("'" + path + "' is a directory");
+  }
+  if (::access(path.c_str(), R_OK) != 0) {
+    return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::string> ReadFileToString(const std::string& path) {
+  BUNDLE_RETURN_IF_ERROR(CheckReadableFile(path));
   std::ifstream in(path, std::ios::binary);
-  if (!in) return IoError(path + ": cannot open for reading");
+  if (!in) {
+    return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  }
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) return IoError(path + ": read failed");

@@ -11,7 +11,15 @@
 
 namespace bundle {
 
-// Reads a whole file (binary). NotFound if missing, IoError if unreadable.
+// Ok when `path` names something that can be opened and read as a file;
+// else NotFound("'X' does not exist") or IoError("'X' is a directory") (reading
+// a folder would give an empty "file") or IoError("X: cannot open for
+// reading: <why>"). Every reader of named files goes through this or
+// ReadFileToString.
+Status CheckReadableFile(const std::string& path);
+
+// Reads a whole file (binary). NotFound if missing, IoError if a directory
+// or unreadable (CheckReadableFile).
 StatusOr<std::string> ReadFileToString(const std::string& path);
 
 // Writes `contents` to `path` atomically.

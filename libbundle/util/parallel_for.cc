@@ -2,12 +2,36 @@
 
 #include <omp.h>
 
+#include <thread>
+
+#include "libbundle/util/validation.h"
+
 namespace bundle {
 
 int DefaultNumThreads() { return omp_get_max_threads(); }
 
 int ResolveNumThreads(int num_threads) {
   return num_threads > 0 ? num_threads : DefaultNumThreads();
+}
+
+namespace {
+
+int HardwareThreads() {
+  const unsigned n = std::thread::hardware_concurrency();
+  return n > 0 ? static_cast<int>(n) : 1;
+}
+
+}  // namespace
+
+int MaxNumThreads() { return 4 * HardwareThreads(); }
+
+bool ValidateNumThreads(const std::string& name, int num_threads,
+                        std::string* error) {
+  if (num_threads >= 0 && num_threads <= MaxNumThreads()) return true;
+  return ValidationError(
+      error, name, num_threads,
+      "must be 0 (all) or 1.." + std::to_string(MaxNumThreads()) + " (4x the " +
+          std::to_string(HardwareThreads()) + " hardware threads)");
 }
 
 void ParallelFor(int64_t begin, int64_t end, int num_threads,

@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <string>
 #include <vector>
 
 namespace bundle {
@@ -16,6 +17,17 @@ namespace bundle {
 int DefaultNumThreads();
 // Resolves an options value: <= 0 means DefaultNumThreads().
 int ResolveNumThreads(int num_threads);
+
+// The most threads a user may ask for (--threads, *.num_threads keys): 4x the
+// hardware threads. More only oversubscribes the cores, and far more makes
+// libgomp fail to create them (it aborts or crashes inside GOMP_parallel).
+int MaxNumThreads();
+// A thread count from the command line or a config: 0 (all) or
+// 1..MaxNumThreads(). Otherwise writes "<name> = <value>; must be 0 (all) or
+// 1..N (4x the K hardware threads)" to *error (when non-null) and returns
+// false.
+bool ValidateNumThreads(const std::string& name, int num_threads,
+                        std::string* error);
 
 // Calls fn(i) for every i in [begin, end) on up to num_threads threads
 // (<= 0: all). fn must be safe to call concurrently for distinct i.

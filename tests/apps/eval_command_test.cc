@@ -158,11 +158,11 @@ TEST_F(EvalCommandTest, ExitCodes) {
   EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --bogus")
                 .exit_code,
             2);
-  // Bad files: 1.
+  // An option naming no file is bad usage (2, issue 19); bad files: 1.
   EXPECT_EQ(
       RunBundlekit("eval --gt " + gt_ + " --est " + dir_.File("missing.txt"))
           .exit_code,
-      1);
+      2);
   const std::string broken = dir_.File("broken.txt");
   testing::WriteTextFile(broken, "1.0 0 0 0 0 0 0 1\n2.0 0 0 x 0 0 0 1\n");
   EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + broken).exit_code, 1);

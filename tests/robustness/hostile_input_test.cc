@@ -69,6 +69,33 @@ class HostileInput : public ::testing::Test {
   std::unique_ptr<EarlierOutputs> outputs_;
 };
 
+// --- 1. thread counts --------------------------------------------------------
+
+TEST_F(HostileInput, ThreadCountsOutOfRangeAreUsageErrors) {
+  for (const char* threads : {"100000", "-1", "lots"}) {
+    const std::string arg = std::string("--threads ") + threads;
+    ExpectRejected(Reconstruct(arg), 2, {"--threads", "0 (all) or 1.."});
+    ExpectRejected(Track(arg), 2, {"--threads"});
+    ExpectRejected(Match(arg), 2, {"--threads"});
+    ExpectRejected(RunBundlekit("compare synthetic solvers/gn_pcg.yaml " + arg),
+                   2, {"--threads"});
+    ExpectRejected(
+        RunBundlekit("synth --out " + Quote(dir_.File("s")) + " " + arg), 2,
+        {"--threads"});
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("s")));
+}
+
+TEST_F(HostileInput, ThreadCountKeysOutOfRangeAreConfigErrors) {
+  ExpectRejected(Reconstruct("--set bundling.num_threads=100000"), 2,
+                 {"bundling.num_threads = 100000", "0 (all) or 1..",
+                  "--set bundling.num_threads=100000"});
+  ExpectRejected(Reconstruct("--set global.solver.num_threads=100000"), 2,
+                 {"global.solver.num_threads = 100000"});
+  ExpectRejected(Track("--set bundling.num_threads=-2"), 2,
+                 {"bundling.num_threads"});
+}
+
 // --- 2. memory ---------------------------------------------------------------
 
 // 0.5 mm voxels on these images need hundreds of MB: past a 20 MB budget the
@@ -138,6 +165,50 @@ TEST_F(HostileInput, ManyUnknownKeysAreCountedNotAllListed) {
   EXPECT_FALSE(Contains(run.output, "junk.key_149")) << run.output;
 }
 
+// --- 5. folders where files belong -------------------------------------------
+
+TEST_F(HostileInput, FolderGivenAsAnOptionFileIsAUsageError) {
+  const std::string folder = dir_.File("a_folder");
+  std::filesystem::create_directories(folder);
+  const std::string is_dir = "'" + folder + "' is a directory";
+  ExpectRejected(Reconstruct("--config " + Quote(folder)), 2,
+                 {"--config", is_dir});
+  ExpectRejected(Track("--config " + Quote(folder)), 2, {is_dir});
+  ExpectRejected(Match("--config " + Quote(folder)), 2, {is_dir});
+  ExpectRejected(RunBundlekit("info " + Quote(sequence_) + " --groundtruth " +
+                              Quote(folder)),
+                 2, {"--groundtruth", is_dir});
+  ExpectRejected(RunBundlekit("info " + Quote(sequence_) + " --associations " +
+                              Quote(folder)),
+                 2, {"--associations", is_dir});
+  ExpectRejected(
+      RunBundlekit("info " + Quote(sequence_) + " --camera " + Quote(folder)),
+      2, {"camera", is_dir});
+  const std::string gt = Quote(Seq("groundtruth.txt"));
+  ExpectRejected(RunBundlekit("eval --gt " + Quote(folder) + " --est " + gt), 2,
+                 {"--gt", is_dir});
+  ExpectRejected(RunBundlekit("eval --gt " + gt + " --est " + Quote(folder)), 2,
+                 {"--est", is_dir});
+  ExpectRejected(RunBundlekit("eval --mesh " + Quote(folder) + " --gt-mesh " +
+                              Quote(folder)),
+                 2, {"--mesh", is_dir});
+}
+
+// An image entry of the sequence that is a folder is a bad frame (exit 1 for
+// `info`, which reads frame 0; skipped and reported by reconstruct).
+TEST_F(HostileInput, FolderGivenAsAnImageIsNamed) {
+  const std::string image = sequence_ + "/rgb/folder.png";
+  std::filesystem::create_directories(image);
+  std::string list = ReadFile(Seq("rgb.txt"));
+  const size_t first = list.find("rgb/");
+  list.replace(first, list.find('\n', first) - first, "rgb/folder.png");
+  WriteTextFile(Seq("rgb.txt"), list);
+  const CommandResult run = RunBundlekit("info " + SequenceArgs());
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_TRUE(Contains(run.output, "'" + image + "' is a directory"))
+      << run.output;
+}
+
 // --- 6. match checks the whole config ----------------------------------------
 
 TEST_F(HostileInput, MatchRejectsWhatReconstructRejects) {
@@ -150,6 +221,81 @@ TEST_F(HostileInput, MatchRejectsWhatReconstructRejects) {
   ExpectRejected(Match("--config " + Quote(dir_.File("bad.yaml"))), 2,
                  {"tsdf.voxel_size = -1"});
   EXPECT_FALSE(std::filesystem::exists(dir_.File("match")));
+}
+
+// --- 7. frame counts ---------------------------------------------------------
+
+TEST_F(HostileInput, NegativeFrameCountsAreUsageErrors) {
+  ExpectRejected(Reconstruct("--frames -5"), 2, {"--frames", ">= 0"});
+  ExpectRejected(Track("--max-frames -3"), 2, {"--max-frames", ">= 0"});
+  ExpectRejected(RunBundlekit("compare synthetic solvers/gn_pcg.yaml "
+                              "--frames -1"),
+                 2, {"--frames"});
+}
+
+// --- 8. a TUM folder missing one list ----------------------------------------
+
+TEST_F(HostileInput, TumFolderWithoutDepthListIsNotRedwood) {
+  std::filesystem::remove(Seq("depth.txt"));
+  ExpectRejected(Reconstruct(), 1, {"rgb.txt present but depth.txt missing"});
+  const CommandResult info = RunBundlekit("info " + SequenceArgs());
+  EXPECT_EQ(info.exit_code, 1) << info.output;
+  EXPECT_TRUE(Contains(info.output, "rgb.txt present but depth.txt missing"))
+      << info.output;
+  EXPECT_FALSE(Contains(info.output, "redwood")) << info.output;
+}
+
+// --- 9. info says why on stderr ----------------------------------------------
+
+TEST_F(HostileInput, InfoOnMissingImagesSaysWhyOnStderr) {
+  std::filesystem::remove_all(Seq("rgb"));
+  const CommandResult stderr_only = RunCommand(
+      Quote(BundlekitPath()) + " info " + SequenceArgs() + " 2>&1 >/dev/null");
+  EXPECT_EQ(stderr_only.exit_code, 1) << stderr_only.output;
+  EXPECT_TRUE(Contains(stderr_only.output, "bundlekit info:"))
+      << stderr_only.output;
+  EXPECT_TRUE(Contains(stderr_only.output, "does not exist"))
+      << stderr_only.output;
+}
+
+// --- 10. help ----------------------------------------------------------------
+
+TEST_F(HostileInput, HelpAndNoArgumentsListTheCommands) {
+  const CommandResult help = RunBundlekit("help");
+  EXPECT_EQ(help.exit_code, 0) << help.output;
+  for (const char* command :
+       {"reconstruct", "track", "match", "eval", "info"}) {
+    EXPECT_TRUE(Contains(help.output, command)) << help.output;
+  }
+  const CommandResult none =
+      RunCommand(Quote(BundlekitPath()) + " 2>&1 >/dev/null");  // stderr only
+  EXPECT_EQ(none.exit_code, 2) << none.output;
+  for (const char* command :
+       {"reconstruct", "track", "match", "eval", "info"}) {
+    EXPECT_TRUE(Contains(none.output, command)) << none.output;
+  }
+}
+
+// --- option values that name nothing usable: exit 2 --------------------------
+
+TEST_F(HostileInput, MissingOptionFilesAreUsageErrors) {
+  const std::string none = dir_.File("none.txt");
+  ExpectRejected(RunBundlekit("reconstruct " + Quote(sequence_) + " --out " +
+                              Quote(outputs_->dir()) + " --camera " +
+                              Quote(dir_.File("none.yaml"))),
+                 2, {"camera", "none.yaml' does not exist"});
+  ExpectRejected(RunBundlekit("info " + Quote(sequence_) + " --groundtruth " +
+                              Quote(none)),
+                 2, {"--groundtruth", "does not exist"});
+  ExpectRejected(RunBundlekit("info " + Quote(sequence_) + " --associations " +
+                              Quote(none)),
+                 2, {"--associations", "does not exist"});
+  ExpectRejected(RunBundlekit("reconstruct " + SequenceArgs() + " --out ''"), 2,
+                 {"--out", "must name a folder"});
+  WriteTextFile(dir_.File("a_file"), "x\n");
+  ExpectRejected(RunBundlekit("reconstruct " + SequenceArgs() + " --out " +
+                              Quote(dir_.File("a_file"))),
+                 2, {"--out", "is not a folder"});
 }
 
 }  // namespace
