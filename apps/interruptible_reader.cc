@@ -15,13 +15,29 @@ StatusOr<RgbdFrame> InterruptibleReader::ReadFrame(int index) const {
     return interrupted;
   }
   StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
-  if (frame.ok()) ++num_read_;
+  if (frame.ok()) {
+    ++num_read_;
+  } else {
+    std::lock_guard<std::mutex> lock(failure_mutex_);
+    if (first_failed_ < 0 || index < first_failed_) {
+      first_failed_ = index;
+      first_failure_ = frame.status();
+    }
+  }
   return frame;
+}
+
+Status InterruptibleReader::FirstFailure() const {
+  std::lock_guard<std::mutex> lock(failure_mutex_);
+  return first_failure_;
 }
 
 void InterruptibleReader::Reset() {
   first_refused_ = -1;
   num_read_ = 0;
+  std::lock_guard<std::mutex> lock(failure_mutex_);
+  first_failed_ = -1;
+  first_failure_ = Status::Ok();
 }
 
 Status CheckStageInterrupt(const std::string& stage,

@@ -6,6 +6,7 @@
 #define APPS_INTERRUPTIBLE_READER_H_
 
 #include <atomic>
+#include <mutex>
 #include <string>
 
 #include "libbundle/io/sequence.h"
@@ -30,6 +31,10 @@ class InterruptibleReader : public SequenceReader {
   int FirstRefusedFrame() const { return first_refused_.load(); }
   // Frames the base reader returned since the last Reset().
   int NumFramesRead() const { return num_read_.load(); }
+  // The error of the lowest-numbered frame the base reader failed to read
+  // since the last Reset() (a bad frame: missing, corrupt, wrong size); Ok if
+  // none. For --strict.
+  Status FirstFailure() const;
   // Starts counting anew (before each stage).
   void Reset();
 
@@ -37,6 +42,9 @@ class InterruptibleReader : public SequenceReader {
   const SequenceReader* base_;
   mutable std::atomic<int> first_refused_{-1};
   mutable std::atomic<int> num_read_{0};
+  mutable std::mutex failure_mutex_;
+  mutable int first_failed_ = -1;  // guarded by failure_mutex_
+  mutable Status first_failure_;   // guarded by failure_mutex_
 };
 
 // Ok when no signal arrived; else Cancelled("interrupted by SIGINT during

@@ -59,6 +59,7 @@ struct MatchArgs {
   std::string config;
   std::vector<std::string> overrides;
   int threads = 0;
+  bool strict = false;  // a bad frame fails the run (default: skip its pairs)
   SequenceOptions sequence_options;
 };
 
@@ -330,30 +331,66 @@ Status RunMatch(const MatchArgs& args) {
     progress.Advance(end - begin);
   }
   progress.Finish();
-  for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
+  // Bad frames (unreadable or unusable images): their pairs are skipped and
+  // reported; --strict stops.
+  std::map<int, std::string> bad_frames;
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const Status& status = statuses[k];
+    if (status.ok()) continue;
+    if (status.code() == StatusCode::kCancelled || args.strict) {
+      return Status(
+          status.code(),
+          status.message() + (args.strict ? " (--strict stops at the first bad "
+                                            "frame; nothing was written)"
+                                          : ""));
+    }
+    bad_frames[ids[k]] = status.message();
+    std::cerr << "bundlekit match: frame " << ids[k]
+              << " invalid: " << status.message() << "\n";
+    statuses[k] = Status::Ok();
+  }
   // Depth moved to the colour time (the raw neighbour gives the motion).
   std::vector<Frame> frames = raw;
   std::vector<DepthTime> times(ids.size());
-  ParallelFor(0, static_cast<int64_t>(ids.size()), args.threads,
-              [&](int64_t k) {
-                times[k].offset_s = raw[k].depth_timestamp - raw[k].timestamp;
-                const int neighbor = neighbor_of(ids[k]);
-                if (!compensate || needed.count(ids[k]) == 0 || neighbor < 0) {
-                  return;
-                }
-                StatusOr<bool> moved = CompensateDepthTimeFromNeighbor(
-                    raw[slot_of.at(neighbor)], options, &frames[k]);
-                if (!moved.ok()) {
-                  statuses[k] = moved.status();
-                } else {
-                  times[k].moved = *moved;
-                }
-              });
+  ParallelFor(
+      0, static_cast<int64_t>(ids.size()), args.threads, [&](int64_t k) {
+        times[k].offset_s = raw[k].depth_timestamp - raw[k].timestamp;
+        const int neighbor = neighbor_of(ids[k]);
+        if (!compensate || needed.count(ids[k]) == 0 || neighbor < 0 ||
+            bad_frames.count(ids[k]) > 0 || bad_frames.count(neighbor) > 0) {
+          return;
+        }
+        StatusOr<bool> moved = CompensateDepthTimeFromNeighbor(
+            raw[slot_of.at(neighbor)], options, &frames[k]);
+        if (!moved.ok()) {
+          statuses[k] = moved.status();
+        } else {
+          times[k].moved = *moved;
+        }
+      });
   for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
 
   std::vector<FramePair> slot_pairs;
+  std::vector<std::string> skipped;  // summary.csv lines of skipped pairs
   for (const FramePair& p : *pairs) {
+    const auto bad = bad_frames.count(p.first) > 0 ? bad_frames.find(p.first)
+                                                   : bad_frames.find(p.second);
+    if (bad != bad_frames.end()) {
+      std::string reason =
+          "frame " + std::to_string(bad->first) + " invalid: " + bad->second;
+      std::cout << "pair " << p.first << "-" << p.second << ": skipped ("
+                << reason << ")\n";
+      std::replace(reason.begin(), reason.end(), ',', ';');
+      skipped.push_back(std::to_string(p.first) + "," +
+                        std::to_string(p.second) +
+                        ",0,0,0,0,0,0,0,0,bad_frame," + reason + "\n");
+      continue;
+    }
     slot_pairs.emplace_back(slot_of[p.first], slot_of[p.second]);
+  }
+  if (slot_pairs.empty()) {
+    return DataError("no pair could be matched: every pair has a bad frame (" +
+                     bad_frames.begin()->second + "); nothing was written");
   }
   StatusOr<std::vector<PairCorrespondences>> results =
       MatchFramePairs(frames, slot_pairs, options, args.threads);
@@ -413,10 +450,15 @@ Status RunMatch(const MatchArgs& args) {
                             ")")
               << "\n";
   }
+  for (const std::string& line : skipped) summary << line;
   BUNDLE_RETURN_IF_ERROR(
       WriteFileAtomically(JoinPath(args.out, "summary.csv"), summary.str()));
-  std::cout << num_accepted << " of " << results->size()
-            << " pairs accepted; results in " << args.out << "\n";
+  std::cout << num_accepted << " of " << results->size() + skipped.size()
+            << " pairs accepted";
+  if (!skipped.empty()) {
+    std::cout << " (" << skipped.size() << " skipped for bad frames)";
+  }
+  std::cout << "; results in " << args.out << "\n";
   return Status::Ok();
 }
 
@@ -446,6 +488,9 @@ void AddMatchCommand(CLI::App* app, int* exit_code) {
       "--set", args->overrides,
       "Override a config key, e.g. --set filters.min_surface_area=0.02");
   AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
+  sub->add_flag("--strict", args->strict,
+                "Fail the run on a bad frame (unreadable or unusable images) "
+                "instead of skipping its pairs and reporting it");
   AddSequenceOptions(sub, &args->sequence_options);
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("match", RunMatch(*args));

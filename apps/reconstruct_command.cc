@@ -51,6 +51,7 @@ struct ReconstructArgs {
   bool save_problem = false;
   int threads = 0;
   bool quiet = false;
+  bool strict = false;  // a bad frame fails the run (default: skip it)
 };
 
 Json StatsJson(const CorrespondenceStats& c) {
@@ -143,6 +144,12 @@ Status RunReconstruct(const ReconstructArgs& args) {
       "bundling", frames,
       "nothing was written; files already in " + args.out + " are unchanged"));
   if (!bundled.ok()) return bundled.status();
+  if (args.strict && !frames.FirstFailure().ok()) {
+    return Status(frames.FirstFailure().code(),
+                  frames.FirstFailure().message() +
+                      " (--strict stops at the first bad frame; nothing was "
+                      "written)");
+  }
   const BundlingResult& result = *bundled;
   if (result.num_invalid_frames == static_cast<int>(result.frames.size())) {
     // A run without a single pose has failed: say why, write nothing.
@@ -419,6 +426,9 @@ void AddReconstructCommand(CLI::App* app, int* exit_code) {
                 "Also write the global bundling problem (global_problem.bin)");
   AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
   sub->add_flag("--quiet", args->quiet, "No progress or summary");
+  sub->add_flag("--strict", args->strict,
+                "Fail the run on a bad frame (unreadable or unusable images) "
+                "instead of skipping and reporting it");
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("reconstruct", RunReconstruct(*args));
   });

@@ -26,6 +26,7 @@
 // both files (the frames not tracked marked invalid) and exits 1.
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -61,6 +62,7 @@ struct TrackArgs {
   double voxel_size = 0.0;  // <= 0: as the config says
   int threads = 0;
   bool quiet = false;
+  bool strict = false;  // a bad frame stops the run (default: skip it)
   SequenceOptions sequence_options;
 };
 
@@ -156,6 +158,10 @@ Status RunTrack(const TrackArgs& args) {
   frame_options.depth.bilateral = false;
   frame_options.depth.erosion_radius = 0;
   frame_options.pyramid_levels = 1;
+  // The tracker does not use the dense cache; it only has to fit the images.
+  frame_options.dense.width = std::min(frame_options.dense.width, camera.width);
+  frame_options.dense.height =
+      std::min(frame_options.dense.height, camera.height);
   frame_options.num_threads = args.threads;
 
   std::unique_ptr<Tracker> tracker;
@@ -166,15 +172,50 @@ Status RunTrack(const TrackArgs& args) {
   int num_tracked = 0;  // frames Track() saw
   std::string stopped;  // why the run stopped early
   double tracking_seconds = 0;
+  // Bad frames (unreadable or unusable images): skipped, reported on stderr
+  // and in report.json, an invalid line in trajectory.txt; --strict stops.
+  nlohmann::json invalid = nlohmann::json::array();
+  int next = 0;  // the first frame not handled yet
   Progress progress("track", num_frames, !args.quiet);
   for (int i = 0; i < num_frames; ++i) {
+    next = i + 1;
     StatusOr<RgbdFrame> frame = reader.ReadFrame(i);
-    if (!frame.ok()) return frame.status();
-    StatusOr<FrameImages> images =
-        PreprocessFrame(frame->color, frame->depth, camera, frame_options);
-    if (!images.ok()) {
-      return DataError("frame " + std::to_string(i) + ": " +
-                       images.status().message());
+    Status bad = frame.status();
+    std::optional<FrameImages> images;
+    if (bad.ok()) {
+      StatusOr<FrameImages> pre =
+          PreprocessFrame(frame->color, frame->depth, camera, frame_options);
+      if (pre.ok()) {
+        images = std::move(*pre);
+      } else {
+        bad = DataError("frame " + std::to_string(i) + ": " +
+                        pre.status().message());
+      }
+    }
+    if (!bad.ok()) {
+      if (bad.code() == StatusCode::kCancelled) return bad;
+      if (args.strict) {
+        return Status(bad.code(),
+                      bad.message() +
+                          " (--strict stops at the first bad frame; nothing "
+                          "was written)");
+      }
+      if (!args.quiet) {
+        std::cerr << "bundlekit track: frame " << i
+                  << " invalid: " << bad.message() << "\n";
+      }
+      StampedPose pose;
+      pose.timestamp = reader.Frame(i).timestamp;
+      pose.valid = false;
+      estimate.push_back(pose);
+      ++num_lost;
+      invalid.push_back({{"frame", i}, {"reason", bad.message()}});
+      frames.push_back({{"index", i},
+                        {"timestamp", pose.timestamp},
+                        {"valid", false},
+                        {"message", bad.message()}});
+      progress.Advance();
+      continue;
     }
     if (tracker == nullptr) {
       tracker = std::make_unique<Tracker>(options, images->camera);
@@ -225,8 +266,14 @@ Status RunTrack(const TrackArgs& args) {
     }
   }
   progress.Finish();
+  if (num_tracked == 0) {
+    return DataError(
+        "no frame could be tracked (" + std::to_string(num_frames) +
+        " bad frames; frame 0: " + invalid[0]["reason"].get<std::string>() +
+        "); nothing was written");
+  }
   // The frames after a stop: invalid lines, so the file has one per frame.
-  for (int i = num_tracked; i < num_frames; ++i) {
+  for (int i = next; i < num_frames; ++i) {
     StampedPose pose;
     pose.timestamp = reader.Frame(i).timestamp;
     pose.valid = false;
@@ -254,6 +301,7 @@ Status RunTrack(const TrackArgs& args) {
   if (!stopped.empty()) report["stopped"] = stopped;
   report["ms_per_frame"] = 1000.0 * tracking_seconds / num_tracked;
   report["per_frame"] = frames;
+  report["invalid"] = invalid;
   if (!ground_truth.empty()) {
     StatusOr<AteResult> ate = ComputeAte(ground_truth, estimate);
     if (ate.ok()) {
@@ -282,8 +330,8 @@ Status RunTrack(const TrackArgs& args) {
   }
   if (!stopped.empty()) {
     return DataError(
-        "stopped at " + stopped + "; frames " + std::to_string(num_tracked) +
-        ".." + std::to_string(num_frames - 1) + " written as invalid to " +
+        "stopped at " + stopped + "; frames " + std::to_string(next) + ".." +
+        std::to_string(num_frames - 1) + " written as invalid to " +
         JoinPath(args.out, "trajectory.txt"));
   }
   return Status::Ok();
@@ -326,6 +374,9 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
       ->check(CLI::PositiveNumber);
   AddThreadsOption(command, &args->threads, "Threads (0 = all)");
   command->add_flag("--quiet", args->quiet, "No progress or summary");
+  command->add_flag("--strict", args->strict,
+                    "Stop at the first bad frame (unreadable or unusable "
+                    "images) instead of skipping and reporting it");
   AddSequenceOptions(command, &args->sequence_options);
   command->callback([args, exit_code]() {
     *exit_code = ReportStatus("track", RunTrack(*args));

@@ -298,6 +298,64 @@ TEST_F(HostileInput, MissingOptionFilesAreUsageErrors) {
                  2, {"--out", "is not a folder"});
 }
 
+// --- one bad-frame policy ----------------------------------------------------
+
+// The colour image of frame 1 removed: every command skips the frame and
+// says so; --strict fails the run and writes nothing.
+class BadFramePolicy : public HostileInput {
+ protected:
+  void SetUp() override {
+    HostileInput::SetUp();
+    for (const auto& entry : std::filesystem::directory_iterator(Seq("rgb"))) {
+      names_.push_back(entry.path().string());
+    }
+    std::sort(names_.begin(), names_.end());
+    ASSERT_EQ(names_.size(), static_cast<size_t>(kFrames));
+    std::filesystem::remove(names_[1]);
+  }
+  std::vector<std::string> names_;
+};
+
+TEST_F(BadFramePolicy, ReconstructSkipsOrWithStrictFails) {
+  ExpectRejected(Reconstruct("--strict"), 1,
+                 {names_[1], "--strict stops at the first bad frame"});
+}
+
+TEST_F(BadFramePolicy, TrackSkipsOrWithStrictFails) {
+  const CommandResult skipped = RunBundlekit(
+      "track " + SequenceArgs() + " --out " + Quote(dir_.File("track")));
+  EXPECT_EQ(skipped.exit_code, 0) << skipped.output;
+  EXPECT_TRUE(Contains(skipped.output, "frame 1 invalid")) << skipped.output;
+  EXPECT_TRUE(Contains(skipped.output, names_[1])) << skipped.output;
+  const std::string trajectory = ReadFile(dir_.File("track/trajectory.txt"));
+  EXPECT_TRUE(Contains(trajectory, " invalid")) << trajectory;
+  EXPECT_TRUE(Contains(ReadFile(dir_.File("track/report.json")), names_[1]));
+
+  const CommandResult strict = Track("--strict");
+  EXPECT_EQ(strict.exit_code, 1) << strict.output;
+  EXPECT_TRUE(Contains(strict.output, "--strict")) << strict.output;
+}
+
+TEST_F(BadFramePolicy, MatchSkipsThePairsOrWithStrictFails) {
+  const std::string dense =
+      " --set frames.dense.width=16 --set frames.dense.height=12";
+  const CommandResult skipped =
+      RunBundlekit("match " + SequenceArgs() + " --pairs chunk:0,2 --out " +
+                   Quote(dir_.File("match")) + dense);
+  EXPECT_EQ(skipped.exit_code, 0) << skipped.output;
+  EXPECT_TRUE(Contains(skipped.output, "frame 1 invalid")) << skipped.output;
+  EXPECT_TRUE(Contains(skipped.output, "2 skipped for bad frames"))
+      << skipped.output;
+  EXPECT_TRUE(Contains(ReadFile(dir_.File("match/summary.csv")), "bad_frame"));
+
+  const CommandResult strict =
+      RunBundlekit("match " + SequenceArgs() + " --pairs chunk:0,2 --out " +
+                   Quote(dir_.File("strict")) + dense + " --strict");
+  EXPECT_EQ(strict.exit_code, 1) << strict.output;
+  EXPECT_TRUE(Contains(strict.output, "--strict")) << strict.output;
+  EXPECT_FALSE(std::filesystem::exists(dir_.File("strict")));
+}
+
 }  // namespace
 }  // namespace testing
 }  // namespace bundle
