@@ -3,7 +3,7 @@ file(GLOB BUNDLE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*
      ${CMAKE_CURRENT_SOURCE_DIR}/*_commands.cc)
 add_executable(bundlekit bundlekit.cc front_end_config.cc interruptible_reader.cc
   pipeline_config.cc reconstruct_report.cc sequence_options.cc solver_config.cc
-  tracking_config.cc
+  third_party_log.cc tracking_config.cc
   ${BUNDLE_COMMAND_SOURCES})
 target_include_directories(bundlekit PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bundlekit PRIVATE BUNDLE_VERSION="${PROJECT_VERSION}")

@@ -6,10 +6,10 @@
 #include <malloc.h>
 #endif
 
-#include <glog/logging.h>
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/third_party_log.h"
 
 int main(int argc, char** argv) {
 #if defined(__GLIBC__)
@@ -23,9 +23,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_logtostderr = true;
-  FLAGS_minloglevel = google::GLOG_WARNING;
+  bundle::InitThirdPartyLogging(argv[0]);
 
   CLI::App app{"bundlekit: offline global RGB-D bundling (BundleFusion-style)",
                "bundlekit"};
@@ -78,5 +76,6 @@ int main(int argc, char** argv) {
                  "tsdf.voxel_size, tsdf.max_memory_mb)\n";
     return 1;
   }
+  bundle::ReportHiddenThirdPartyMessages();
   return exit_code;
 }

@@ -35,6 +35,7 @@
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
 #include "apps/solver_config.h"
+#include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/eval/html_report.h"
@@ -648,6 +649,7 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
   sub->add_flag("--dry-run", args->dry_run,
                 "Validate the configs and the input kind, then stop");
   sub->add_flag("--quiet", args->quiet, "No progress or table");
+  AddVerboseFlag(sub);
   sub->callback([args, exit_code] {
     if (args->out.empty() && !args->dry_run) {
       *exit_code =

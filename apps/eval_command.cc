@@ -22,6 +22,9 @@
 namespace bundle {
 namespace {
 
+// Fewer matched poses than this get a warning: the alignment absorbs them.
+constexpr size_t kMinMeaningfulPoses = 4;
+
 struct EvalArgs {
   std::string gt;
   std::string est;
@@ -158,6 +161,14 @@ int RunEval(const EvalArgs& args) {
     if (!est.ok()) return ReportStatus("eval", est.status());
     StatusOr<AteResult> ate = ComputeAte(*gt, *est, ate_options);
     if (!ate.ok()) return ReportStatus("eval", ate.status());
+    if (ate->matches.size() < kMinMeaningfulPoses) {
+      // The alignment has 6 (7 with scale) degrees of freedom: it fits one
+      // to three poses (almost) exactly, and ATE ~ 0 says nothing.
+      std::cerr << "bundlekit eval: warning: only " << ate->matches.size()
+                << " matched pose(s); the ATE of fewer than "
+                << kMinMeaningfulPoses
+                << " is mostly absorbed by the alignment and says little\n";
+    }
 
     const double scale = ate->gt_from_est.scale;
     text << "ground truth:  " << args.gt << " (" << gt->size() << " poses)\n"

@@ -13,6 +13,7 @@
 
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
+#include "apps/third_party_log.h"
 #include "libbundle/io/config.h"
 #include "solvers/nist.h"
 #include "solvers/solver_options.h"
@@ -77,7 +78,12 @@ Status RunNist(const NistArgs& args) {
                   TerminationTypeName(fit.summary.termination));
     }
   }
-  std::printf("solved %d of %d\n", solved, total);
+  std::printf("solved %d of %d", solved, total);
+  if (NumThirdPartyMessages() > 0) {
+    std::printf("; %lld solver library warning(s)",
+                static_cast<long long>(NumThirdPartyMessages()));
+  }
+  std::printf("\n");
   std::fflush(stdout);
   return Status::Ok();
 }
@@ -98,6 +104,7 @@ void AddNistCommand(CLI::App* app, int* exit_code) {
       ->check(ReadableFile());
   sub->add_option("--set", args->overrides,
                   "Override a key, e.g. --set solver.max_iterations=200");
+  AddVerboseFlag(sub);
   sub->callback(
       [args, exit_code] { *exit_code = ReportStatus("nist", RunNist(*args)); });
 }

@@ -18,6 +18,7 @@
 #include "apps/pipeline_config.h"
 #include "apps/reconstruct_report.h"
 #include "apps/solver_config.h"
+#include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/bundling/reconstruction.h"
@@ -429,6 +430,7 @@ void AddReconstructCommand(CLI::App* app, int* exit_code) {
   sub->add_flag("--strict", args->strict,
                 "Fail the run on a bad frame (unreadable or unusable images) "
                 "instead of skipping and reporting it");
+  AddVerboseFlag(sub);
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("reconstruct", RunReconstruct(*args));
   });

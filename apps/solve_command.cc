@@ -17,6 +17,7 @@
 
 #include "apps/commands.h"
 #include "apps/solver_config.h"
+#include "apps/third_party_log.h"
 #include "libbundle/eval/html_report.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
@@ -158,6 +159,7 @@ void AddSolveCommand(CLI::App* app, int* exit_code) {
       ->check(OutputFolder())
       ->required();
   sub->add_flag("--quiet", args->quiet, "No summary line");
+  AddVerboseFlag(sub);
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("solve", RunSolve(*args));
   });

@@ -36,6 +36,7 @@
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
 #include "apps/sequence_options.h"
+#include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/frames/frame.h"
@@ -378,6 +379,7 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
                     "Stop at the first bad frame (unreadable or unusable "
                     "images) instead of skipping and reporting it");
   AddSequenceOptions(command, &args->sequence_options);
+  AddVerboseFlag(command);
   command->callback([args, exit_code]() {
     *exit_code = ReportStatus("track", RunTrack(*args));
   });

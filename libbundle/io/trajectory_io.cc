@@ -84,6 +84,8 @@ std::string FormatRoundTrip(double value) {
 StatusOr<Trajectory> ReadTumTrajectory(const std::string& path) {
   StatusOr<std::string> contents = ReadFileToString(path);
   if (!contents.ok()) return contents.status();
+  // A UTF-8 byte order mark (Windows editors) is no part of the first line.
+  if (contents->compare(0, 3, "\xEF\xBB\xBF") == 0) contents->erase(0, 3);
   const std::vector<std::string> lines = Split(*contents, '\n');
   Trajectory trajectory;
   for (size_t i = 0; i < lines.size(); ++i) {
@@ -173,6 +175,8 @@ Status WriteTumTrajectory(const std::string& path,
 StatusOr<Trajectory> ReadRedwoodLog(const std::string& path) {
   StatusOr<std::string> contents = ReadFileToString(path);
   if (!contents.ok()) return contents.status();
+  // A UTF-8 byte order mark (Windows editors) is no part of the first line.
+  if (contents->compare(0, 3, "\xEF\xBB\xBF") == 0) contents->erase(0, 3);
   const std::vector<std::string> lines = Split(*contents, '\n');
   Trajectory trajectory;
   size_t i = 0;

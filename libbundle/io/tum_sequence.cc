@@ -29,6 +29,12 @@ struct TimestampList {
   std::vector<std::string> comments;  // header / comment lines
 };
 
+// Editors on Windows start UTF-8 text with a byte order mark; it is no part
+// of the first line's fields.
+void SkipUtf8Bom(std::string* line) {
+  if (line->compare(0, 3, "\xEF\xBB\xBF") == 0) line->erase(0, 3);
+}
+
 // Parses "timestamp filename" lines ('#' comments, blank lines skipped).
 // Timestamps must be finite and strictly increasing.
 StatusOr<TimestampList> ReadTimestampList(const std::string& path) {
@@ -41,6 +47,7 @@ StatusOr<TimestampList> ReadTimestampList(const std::string& path) {
   int line_number = 0;
   while (std::getline(in, line)) {
     ++line_number;
+    if (line_number == 1) SkipUtf8Bom(&line);
     const std::string_view trimmed = Trim(line);
     if (trimmed.empty()) continue;
     if (trimmed[0] == '#') {
@@ -159,6 +166,7 @@ StatusOr<std::vector<Pair>> ReadAssociations(
   int depth_first = -1;  // unknown yet
   while (std::getline(in, line)) {
     ++line_number;
+    if (line_number == 1) SkipUtf8Bom(&line);
     const std::string_view trimmed = Trim(line);
     if (trimmed.empty()) continue;
     if (trimmed[0] == '#') {

@@ -69,11 +69,24 @@ Status WriteFileAtomically(const std::string& path,
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
-      return IoError("cannot create " + tmp + ": " + std::strerror(errno));
+      // Named by the file the caller asked for, not by its temp name.
+      const std::string why = std::strerror(errno);
+      const std::filesystem::path folder =
+          std::filesystem::path(path).parent_path();
+      std::error_code ec;
+      if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+        return IoError("cannot write " + path + ": folder '" + folder.string() +
+                       "' does not exist");
+      }
+      return IoError("cannot write " + path + ": " + why);
     }
+    errno = 0;
     Status status = write(out);
     out.flush();
-    if (status.ok() && !out) status = IoError("write failed: " + tmp);
+    if (status.ok() && !out) {
+      status = IoError("cannot write " + path + ": " +
+                       (errno != 0 ? std::strerror(errno) : "write failed"));
+    }
     if (!status.ok()) {
       out.close();
       std::remove(tmp.c_str());

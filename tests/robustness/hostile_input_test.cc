@@ -356,6 +356,63 @@ TEST_F(BadFramePolicy, MatchSkipsThePairsOrWithStrictFails) {
   EXPECT_FALSE(std::filesystem::exists(dir_.File("strict")));
 }
 
+// --- messages ----------------------------------------------------------------
+
+TEST_F(HostileInput, ByteOrderMarkStartingAListIsSkipped) {
+  WriteTextFile(Seq("rgb.txt"), "\xEF\xBB\xBF" + ReadFile(Seq("rgb.txt")));
+  WriteTextFile(Seq("groundtruth.txt"),
+                "\xEF\xBB\xBF" + ReadFile(Seq("groundtruth.txt")));
+  const CommandResult run = RunBundlekit("info " + SequenceArgs());
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(Contains(run.output, "frames:        3")) << run.output;
+  EXPECT_TRUE(Contains(run.output, "3/3 frames")) << run.output;
+}
+
+TEST_F(HostileInput, EvalOnTooFewPosesWarnsAndPrintsNumbersShort) {
+  WriteTextFile(dir_.File("two.txt"),
+                "1.0 0 0 0 0 0 0 1\n2.0 0.1 0 0 0 0 0 1\n");
+  const CommandResult run =
+      RunBundlekit("eval --gt " + Quote(dir_.File("two.txt")) + " --est " +
+                   Quote(dir_.File("two.txt")) + " --max-difference 0.05");
+  EXPECT_EQ(run.exit_code, 0) << run.output;
+  EXPECT_TRUE(Contains(run.output, "warning: only 2 matched pose"))
+      << run.output;
+  EXPECT_TRUE(Contains(run.output, "within 0.05 s")) << run.output;
+  EXPECT_FALSE(Contains(run.output, "0.0500000")) << run.output;
+}
+
+TEST_F(HostileInput, PlotIntoAMissingFolderIsNamedByItsOwnName) {
+  const std::string gt = Quote(Seq("groundtruth.txt"));
+  const std::string plot = dir_.File("no_such_folder/plot.svg");
+  const CommandResult run = RunBundlekit("eval --gt " + gt + " --est " + gt +
+                                         " --plot " + Quote(plot));
+  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_TRUE(Contains(run.output, "cannot write " + plot)) << run.output;
+  EXPECT_TRUE(Contains(run.output, "does not exist")) << run.output;
+  EXPECT_FALSE(Contains(run.output, ".tmp.")) << run.output;
+}
+
+// Ceres logs a warning (dozens of lines) each time a NIST model overflows
+// during a line search: counted and summarised by default, shown with
+// --verbose.
+TEST_F(HostileInput, SolverLibraryWarningsAreCountedNotPrinted) {
+  const std::string nist = SharedDataPath("nist/MGH17.dat");
+  if (nist.empty() || !std::filesystem::exists(nist)) {
+    GTEST_SKIP() << "shared data nist/MGH17.dat not found";
+  }
+  const std::string command = "nist --solver ceres " + Quote(nist);
+  const CommandResult quiet = RunBundlekit(command);
+  EXPECT_EQ(quiet.exit_code, 0) << quiet.output;
+  EXPECT_FALSE(Contains(quiet.output, "Error in evaluating")) << quiet.output;
+  EXPECT_TRUE(Contains(quiet.output, "solver library warning(s)"))
+      << quiet.output;
+  EXPECT_TRUE(Contains(quiet.output, "--verbose shows them")) << quiet.output;
+  const CommandResult verbose = RunBundlekit(command + " --verbose");
+  EXPECT_EQ(verbose.exit_code, 0) << verbose.output;
+  EXPECT_TRUE(Contains(verbose.output, "Error in evaluating"))
+      << verbose.output;
+}
+
 }  // namespace
 }  // namespace testing
 }  // namespace bundle
