@@ -94,6 +94,23 @@ CLI::Validator OutputFolder() {
       "DIR");
 }
 
+NewFolders::NewFolders(std::vector<std::string> paths) {
+  for (std::string& path : paths) {
+    std::error_code ec;
+    if (!std::filesystem::exists(path, ec)) new_paths_.push_back(path);
+  }
+}
+
+void NewFolders::Remove() const {
+  for (auto it = new_paths_.rbegin(); it != new_paths_.rend(); ++it) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(*it, ec) &&
+        std::filesystem::is_empty(*it, ec)) {
+      std::filesystem::remove(*it, ec);
+    }
+  }
+}
+
 void AddVersionCommand(CLI::App* app, int* exit_code) {
   CLI::App* sub = app->add_subcommand("version", "Print version and libraries");
   sub->callback([exit_code] {

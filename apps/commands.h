@@ -5,6 +5,7 @@
 #define APPS_COMMANDS_H_
 
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 
@@ -45,6 +46,18 @@ CLI::Validator ReadableFile();
 CLI::Validator ReadableCameraFile();
 // For --out FOLDER: not empty, and not an existing non-folder (exit 2).
 CLI::Validator OutputFolder();
+
+// Folders a command is about to create: Remove() deletes those of them that
+// did not exist at construction and are empty now, deepest first, so that a
+// run that failed (a full disk) leaves no empty folders behind.
+class NewFolders {
+ public:
+  explicit NewFolders(std::vector<std::string> paths);
+  void Remove() const;
+
+ private:
+  std::vector<std::string> new_paths_;
+};
 
 // Prints "bundlekit <command>: <status message>" to stderr and returns the
 // exit code for it.

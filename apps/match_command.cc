@@ -408,29 +408,37 @@ Status RunMatch(const MatchArgs& args) {
     const std::string dir =
         JoinPath(args.out, "pair_" + std::to_string(pair.frame_i) + "_" +
                                std::to_string(pair.frame_j));
-    BUNDLE_RETURN_IF_ERROR(CreateDirectories(dir));
-    BUNDLE_RETURN_IF_ERROR(
-        WriteFileAtomically(JoinPath(dir, "correspondences.csv"),
-                            CorrespondencesCsv(pair, fi, fj)));
-    BUNDLE_RETURN_IF_ERROR(
-        WriteFileAtomically(JoinPath(dir, "pair.json"),
-                            PairJson(pair, fi, fj, times[slot_pairs[k].first],
-                                     times[slot_pairs[k].second])
-                                    .dump(2) +
-                                "\n"));
-    StatusOr<cv::Mat> image_i =
-        DisplayImage(reader, pair.frame_i, options.frames);
-    if (!image_i.ok()) return image_i.status();
-    StatusOr<cv::Mat> image_j =
-        DisplayImage(reader, pair.frame_j, options.frames);
-    if (!image_j.ok()) return image_j.status();
-    std::vector<uchar> png;
-    if (!cv::imencode(".png", DrawMatches(*image_i, *image_j, pair, fi, fj),
-                      png)) {
-      return IoError(JoinPath(dir, "matches.png") + ": PNG encoding failed");
+    const NewFolders pair_folder({dir});
+    const Status written = [&]() -> Status {
+      BUNDLE_RETURN_IF_ERROR(CreateDirectories(dir));
+      BUNDLE_RETURN_IF_ERROR(
+          WriteFileAtomically(JoinPath(dir, "correspondences.csv"),
+                              CorrespondencesCsv(pair, fi, fj)));
+      BUNDLE_RETURN_IF_ERROR(
+          WriteFileAtomically(JoinPath(dir, "pair.json"),
+                              PairJson(pair, fi, fj, times[slot_pairs[k].first],
+                                       times[slot_pairs[k].second])
+                                      .dump(2) +
+                                  "\n"));
+      StatusOr<cv::Mat> image_i =
+          DisplayImage(reader, pair.frame_i, options.frames);
+      if (!image_i.ok()) return image_i.status();
+      StatusOr<cv::Mat> image_j =
+          DisplayImage(reader, pair.frame_j, options.frames);
+      if (!image_j.ok()) return image_j.status();
+      std::vector<uchar> png;
+      if (!cv::imencode(".png", DrawMatches(*image_i, *image_j, pair, fi, fj),
+                        png)) {
+        return IoError(JoinPath(dir, "matches.png") + ": PNG encoding failed");
+      }
+      BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(
+          JoinPath(dir, "matches.png"), std::string(png.begin(), png.end())));
+      return Status::Ok();
+    }();
+    if (!written.ok()) {
+      pair_folder.Remove();
+      return written;
     }
-    BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(
-        JoinPath(dir, "matches.png"), std::string(png.begin(), png.end())));
     if (pair.accepted) ++num_accepted;
     std::string reason = pair.reason;
     std::replace(reason.begin(), reason.end(), ',', ';');

@@ -8,6 +8,7 @@
 #include "libbundle/io/camera_presets.h"
 #include "libbundle/synth/synth_writer.h"
 #include "libbundle/synth/synthetic_sequence.h"
+#include "libbundle/util/file_util.h"
 #include "libbundle/util/timer.h"
 
 namespace bundle {
@@ -57,7 +58,13 @@ Status RunSynth(const SynthArgs& args) {
   write.write_mesh = !args.no_mesh;
   write.num_threads = args.threads;
   Timer timer;
-  BUNDLE_RETURN_IF_ERROR(WriteSyntheticSequence(**sequence, args.out, write));
+  const NewFolders folders(
+      {args.out, JoinPath(args.out, "rgb"), JoinPath(args.out, "depth")});
+  const Status written = WriteSyntheticSequence(**sequence, args.out, write);
+  if (!written.ok()) {
+    folders.Remove();
+    return written;
+  }
   if (!args.quiet) {
     std::cout << "bundlekit synth: wrote " << options.num_frames
               << " frames of " << args.scene << "/" << args.trajectory

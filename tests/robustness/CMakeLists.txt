@@ -4,7 +4,7 @@ add_library(bundle_testing_robustness STATIC robustness.cc)
 target_link_libraries(bundle_testing_robustness PUBLIC bundle_testing
   Bundle::io GTest::gtest)
 foreach(name bad_input_test degenerate_input_test interrupt_test
-    determinism_test hostile_input_test)
+    determinism_test hostile_input_test disk_faults_test)
   bundle_add_test(SOURCE ${name}.cc
     DEPS bundle_testing_robustness Bundle::io opencv_imgcodecs
          nlohmann_json::nlohmann_json
