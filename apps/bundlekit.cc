@@ -1,14 +1,15 @@
 // bundlekit: offline global RGB-D bundling. `bundlekit help` lists commands.
 #include <iostream>
+#include <new>
 
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
 
-#include <glog/logging.h>
 #include <CLI/CLI.hpp>
 
 #include "apps/commands.h"
+#include "apps/third_party_log.h"
 
 int main(int argc, char** argv) {
 #if defined(__GLIBC__)
@@ -22,9 +23,7 @@ int main(int argc, char** argv) {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif
-  google::InitGoogleLogging(argv[0]);
-  FLAGS_logtostderr = true;
-  FLAGS_minloglevel = google::GLOG_WARNING;
+  bundle::InitThirdPartyLogging(argv[0]);
 
   CLI::App app{"bundlekit: offline global RGB-D bundling (BundleFusion-style)",
                "bundlekit"};
@@ -69,6 +68,15 @@ int main(int argc, char** argv) {
     // CLI11 prints the message; bad usage is exit code 2.
     const int rc = app.exit(e);
     return rc == 0 ? 0 : 2;
+  } catch (const std::bad_alloc&) {
+    // The commands turn known limits (the TSDF memory budget) into messages;
+    // this is the last line for whatever else ran out of memory.
+    std::cerr << "bundlekit " << first
+              << ": out of memory (std::bad_alloc); nothing more was "
+                 "written. Use smaller inputs or coarser settings (e.g. "
+                 "tsdf.voxel_size, tsdf.max_memory_mb)\n";
+    return 1;
   }
+  bundle::ReportHiddenThirdPartyMessages();
   return exit_code;
 }

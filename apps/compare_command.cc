@@ -35,6 +35,7 @@
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
 #include "apps/solver_config.h"
+#include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/eval/html_report.h"
@@ -108,7 +109,11 @@ std::string LinearSolverName(const SolverOptions& o) {
     case SolverType::kLevenbergMarquardt:
       return LinearSolverTypeName(o.linear);
     case SolverType::kLbfgs:
+    case SolverType::kGradientDescent:
+    case SolverType::kBfgs:
       return "-";
+    case SolverType::kNewton:
+      return "dense";
     case SolverType::kCeres:
       return CeresLinearSolverName(o.ceres_linear_solver);
   }
@@ -628,7 +633,7 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
                   "Solver configs: YAML files or embedded names such as "
                   "solvers/gn_cholmod.yaml")
       ->required();
-  sub->add_option("--out", args->out, "Output folder");
+  sub->add_option("--out", args->out, "Output folder")->check(OutputFolder());
   sub->add_option("--pipeline-config", args->pipeline_config,
                   "Pipeline config for a SEQUENCE (default: the embedded "
                   "configs/default.yaml)");
@@ -639,16 +644,16 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
                   "auto | tum | icl | 7scenes | redwood | sens")
       ->capture_default_str();
   sub->add_option("--camera", args->camera, "Camera preset or YAML file");
-  sub->add_option("--frames", args->frames,
-                  "Use the first N frames of a SEQUENCE (0 = all)");
-  sub->add_option("--threads", args->threads,
-                  "Threads for bundling and every solver (0 = each config's)")
-      ->capture_default_str();
+  AddFrameCountOption(sub, "--frames", &args->frames,
+                      "Use the first N frames of a SEQUENCE (0 = all)");
+  AddThreadsOption(sub, &args->threads,
+                   "Threads for bundling and every solver (0 = each config's)");
   sub->add_flag("--no-reference", args->no_reference,
                 "Skip the CHOLMOD reference solves (no gap column)");
   sub->add_flag("--dry-run", args->dry_run,
                 "Validate the configs and the input kind, then stop");
   sub->add_flag("--quiet", args->quiet, "No progress or table");
+  AddVerboseFlag(sub);
   sub->callback([args, exit_code] {
     if (args->out.empty() && !args->dry_run) {
       *exit_code =

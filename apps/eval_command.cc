@@ -22,6 +22,9 @@
 namespace bundle {
 namespace {
 
+// Fewer matched poses than this get a warning: the alignment absorbs them.
+constexpr size_t kMinMeaningfulPoses = 4;
+
 struct EvalArgs {
   std::string gt;
   std::string est;
@@ -158,6 +161,14 @@ int RunEval(const EvalArgs& args) {
     if (!est.ok()) return ReportStatus("eval", est.status());
     StatusOr<AteResult> ate = ComputeAte(*gt, *est, ate_options);
     if (!ate.ok()) return ReportStatus("eval", ate.status());
+    if (ate->matches.size() < kMinMeaningfulPoses) {
+      // The alignment has 6 (7 with scale) degrees of freedom: it fits one
+      // to three poses (almost) exactly, and ATE ~ 0 says nothing.
+      std::cerr << "bundlekit eval: warning: only " << ate->matches.size()
+                << " matched pose(s); the ATE of fewer than "
+                << kMinMeaningfulPoses
+                << " is mostly absorbed by the alignment and says little\n";
+    }
 
     const double scale = ate->gt_from_est.scale;
     text << "ground truth:  " << args.gt << " (" << gt->size() << " poses)\n"
@@ -307,8 +318,10 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   auto args = std::make_shared<EvalArgs>();
   sub->add_option("--gt", args->gt,
                   "Ground-truth trajectory (TUM 'ts tx ty tz qx qy qz qw', or "
-                  ".log)");
-  sub->add_option("--est", args->est, "Estimated trajectory (same formats)");
+                  ".log)")
+      ->check(ReadableFile());
+  sub->add_option("--est", args->est, "Estimated trajectory (same formats)")
+      ->check(ReadableFile());
   sub->add_option("--format", args->format,
                   "Trajectory format: tum, log, or auto (by extension)")
       ->check(CLI::IsMember({"auto", "tum", "log"}))
@@ -334,9 +347,12 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--plot", args->plot,
                   "Write an SVG plot (top view and ATE per frame)");
   sub->add_option("--out", args->out,
-                  "Also write report.json and report.html (plots) here");
-  sub->add_option("--mesh", args->mesh, "Estimated mesh (PLY)");
-  sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)");
+                  "Also write report.json and report.html (plots) here")
+      ->check(OutputFolder());
+  sub->add_option("--mesh", args->mesh, "Estimated mesh (PLY)")
+      ->check(ReadableFile());
+  sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)")
+      ->check(ReadableFile());
   sub->add_option("--mesh-threshold", args->mesh_threshold,
                   "Distance for precision/completeness, metres")
       ->capture_default_str();

@@ -39,6 +39,7 @@
 
 #include "apps/commands.h"
 #include "apps/front_end_config.h"
+#include "apps/pipeline_config.h"
 #include "apps/sequence_options.h"
 #include "libbundle/correspondences/front_end.h"
 #include "libbundle/io/config.h"
@@ -58,6 +59,7 @@ struct MatchArgs {
   std::string config;
   std::vector<std::string> overrides;
   int threads = 0;
+  bool strict = false;  // a bad frame fails the run (default: skip its pairs)
   SequenceOptions sequence_options;
 };
 
@@ -117,22 +119,17 @@ StatusOr<std::vector<FramePair>> ParsePairs(const std::string& spec,
   return pairs;
 }
 
-// Front-end options: in-class defaults, then --config, then --set. Keys of
-// other sections (a full pipeline config) are ignored; unknown keys in the
-// front-end sections are errors.
+// Front-end options: in-class defaults, then --config, then --set. The
+// whole config is read and checked as reconstruct and track do (unknown keys
+// and bad values anywhere are errors, exit 2); match uses the front end.
 Status LoadOptions(const MatchArgs& args, FrontEndOptions* options) {
   Config config;
   if (!args.config.empty()) BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.overrides));
-  BUNDLE_RETURN_IF_ERROR(ReadFrontEndConfig(&config, options));
-  for (const std::string& key : config.Keys()) {
-    const std::string section = key.substr(0, key.find('.'));
-    if (section != "frames" && section != "features" && section != "matching" &&
-        section != "filters") {
-      config.MarkConsumed(key);
-    }
-  }
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  PipelineOptions pipeline;
+  pipeline.bundling.front_end = *options;
+  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, &pipeline, nullptr));
+  *options = pipeline.bundling.front_end;
   options->frames.num_threads = 1;  // frames are processed in parallel
   return ValidateOptions(*options);
 }
@@ -334,30 +331,66 @@ Status RunMatch(const MatchArgs& args) {
     progress.Advance(end - begin);
   }
   progress.Finish();
-  for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
+  // Bad frames (unreadable or unusable images): their pairs are skipped and
+  // reported; --strict stops.
+  std::map<int, std::string> bad_frames;
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const Status& status = statuses[k];
+    if (status.ok()) continue;
+    if (status.code() == StatusCode::kCancelled || args.strict) {
+      return Status(
+          status.code(),
+          status.message() + (args.strict ? " (--strict stops at the first bad "
+                                            "frame; nothing was written)"
+                                          : ""));
+    }
+    bad_frames[ids[k]] = status.message();
+    std::cerr << "bundlekit match: frame " << ids[k]
+              << " invalid: " << status.message() << "\n";
+    statuses[k] = Status::Ok();
+  }
   // Depth moved to the colour time (the raw neighbour gives the motion).
   std::vector<Frame> frames = raw;
   std::vector<DepthTime> times(ids.size());
-  ParallelFor(0, static_cast<int64_t>(ids.size()), args.threads,
-              [&](int64_t k) {
-                times[k].offset_s = raw[k].depth_timestamp - raw[k].timestamp;
-                const int neighbor = neighbor_of(ids[k]);
-                if (!compensate || needed.count(ids[k]) == 0 || neighbor < 0) {
-                  return;
-                }
-                StatusOr<bool> moved = CompensateDepthTimeFromNeighbor(
-                    raw[slot_of.at(neighbor)], options, &frames[k]);
-                if (!moved.ok()) {
-                  statuses[k] = moved.status();
-                } else {
-                  times[k].moved = *moved;
-                }
-              });
+  ParallelFor(
+      0, static_cast<int64_t>(ids.size()), args.threads, [&](int64_t k) {
+        times[k].offset_s = raw[k].depth_timestamp - raw[k].timestamp;
+        const int neighbor = neighbor_of(ids[k]);
+        if (!compensate || needed.count(ids[k]) == 0 || neighbor < 0 ||
+            bad_frames.count(ids[k]) > 0 || bad_frames.count(neighbor) > 0) {
+          return;
+        }
+        StatusOr<bool> moved = CompensateDepthTimeFromNeighbor(
+            raw[slot_of.at(neighbor)], options, &frames[k]);
+        if (!moved.ok()) {
+          statuses[k] = moved.status();
+        } else {
+          times[k].moved = *moved;
+        }
+      });
   for (const Status& status : statuses) BUNDLE_RETURN_IF_ERROR(status);
 
   std::vector<FramePair> slot_pairs;
+  std::vector<std::string> skipped;  // summary.csv lines of skipped pairs
   for (const FramePair& p : *pairs) {
+    const auto bad = bad_frames.count(p.first) > 0 ? bad_frames.find(p.first)
+                                                   : bad_frames.find(p.second);
+    if (bad != bad_frames.end()) {
+      std::string reason =
+          "frame " + std::to_string(bad->first) + " invalid: " + bad->second;
+      std::cout << "pair " << p.first << "-" << p.second << ": skipped ("
+                << reason << ")\n";
+      std::replace(reason.begin(), reason.end(), ',', ';');
+      skipped.push_back(std::to_string(p.first) + "," +
+                        std::to_string(p.second) +
+                        ",0,0,0,0,0,0,0,0,bad_frame," + reason + "\n");
+      continue;
+    }
     slot_pairs.emplace_back(slot_of[p.first], slot_of[p.second]);
+  }
+  if (slot_pairs.empty()) {
+    return DataError("no pair could be matched: every pair has a bad frame (" +
+                     bad_frames.begin()->second + "); nothing was written");
   }
   StatusOr<std::vector<PairCorrespondences>> results =
       MatchFramePairs(frames, slot_pairs, options, args.threads);
@@ -375,29 +408,37 @@ Status RunMatch(const MatchArgs& args) {
     const std::string dir =
         JoinPath(args.out, "pair_" + std::to_string(pair.frame_i) + "_" +
                                std::to_string(pair.frame_j));
-    BUNDLE_RETURN_IF_ERROR(CreateDirectories(dir));
-    BUNDLE_RETURN_IF_ERROR(
-        WriteFileAtomically(JoinPath(dir, "correspondences.csv"),
-                            CorrespondencesCsv(pair, fi, fj)));
-    BUNDLE_RETURN_IF_ERROR(
-        WriteFileAtomically(JoinPath(dir, "pair.json"),
-                            PairJson(pair, fi, fj, times[slot_pairs[k].first],
-                                     times[slot_pairs[k].second])
-                                    .dump(2) +
-                                "\n"));
-    StatusOr<cv::Mat> image_i =
-        DisplayImage(reader, pair.frame_i, options.frames);
-    if (!image_i.ok()) return image_i.status();
-    StatusOr<cv::Mat> image_j =
-        DisplayImage(reader, pair.frame_j, options.frames);
-    if (!image_j.ok()) return image_j.status();
-    std::vector<uchar> png;
-    if (!cv::imencode(".png", DrawMatches(*image_i, *image_j, pair, fi, fj),
-                      png)) {
-      return IoError(JoinPath(dir, "matches.png") + ": PNG encoding failed");
+    const NewFolders pair_folder({dir});
+    const Status written = [&]() -> Status {
+      BUNDLE_RETURN_IF_ERROR(CreateDirectories(dir));
+      BUNDLE_RETURN_IF_ERROR(
+          WriteFileAtomically(JoinPath(dir, "correspondences.csv"),
+                              CorrespondencesCsv(pair, fi, fj)));
+      BUNDLE_RETURN_IF_ERROR(
+          WriteFileAtomically(JoinPath(dir, "pair.json"),
+                              PairJson(pair, fi, fj, times[slot_pairs[k].first],
+                                       times[slot_pairs[k].second])
+                                      .dump(2) +
+                                  "\n"));
+      StatusOr<cv::Mat> image_i =
+          DisplayImage(reader, pair.frame_i, options.frames);
+      if (!image_i.ok()) return image_i.status();
+      StatusOr<cv::Mat> image_j =
+          DisplayImage(reader, pair.frame_j, options.frames);
+      if (!image_j.ok()) return image_j.status();
+      std::vector<uchar> png;
+      if (!cv::imencode(".png", DrawMatches(*image_i, *image_j, pair, fi, fj),
+                        png)) {
+        return IoError(JoinPath(dir, "matches.png") + ": PNG encoding failed");
+      }
+      BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(
+          JoinPath(dir, "matches.png"), std::string(png.begin(), png.end())));
+      return Status::Ok();
+    }();
+    if (!written.ok()) {
+      pair_folder.Remove();
+      return written;
     }
-    BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(
-        JoinPath(dir, "matches.png"), std::string(png.begin(), png.end())));
     if (pair.accepted) ++num_accepted;
     std::string reason = pair.reason;
     std::replace(reason.begin(), reason.end(), ',', ';');
@@ -417,10 +458,15 @@ Status RunMatch(const MatchArgs& args) {
                             ")")
               << "\n";
   }
+  for (const std::string& line : skipped) summary << line;
   BUNDLE_RETURN_IF_ERROR(
       WriteFileAtomically(JoinPath(args.out, "summary.csv"), summary.str()));
-  std::cout << num_accepted << " of " << results->size()
-            << " pairs accepted; results in " << args.out << "\n";
+  std::cout << num_accepted << " of " << results->size() + skipped.size()
+            << " pairs accepted";
+  if (!skipped.empty()) {
+    std::cout << " (" << skipped.size() << " skipped for bad frames)";
+  }
+  std::cout << "; results in " << args.out << "\n";
   return Status::Ok();
 }
 
@@ -439,14 +485,20 @@ void AddMatchCommand(CLI::App* app, int* exit_code) {
                   "I,J | chunk:START,END (all pairs within) | all-to:K (K "
                   "against every earlier frame)")
       ->required();
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_option("--config", args->config,
                   "YAML config; its frames/features/matching/filters "
-                  "sections are used");
+                  "sections are used")
+      ->check(ReadableFile());
   sub->add_option(
       "--set", args->overrides,
       "Override a config key, e.g. --set filters.min_surface_area=0.02");
-  sub->add_option("--threads", args->threads, "Threads (0 = all)");
+  AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
+  sub->add_flag("--strict", args->strict,
+                "Fail the run on a bad frame (unreadable or unusable images) "
+                "instead of skipping its pairs and reporting it");
   AddSequenceOptions(sub, &args->sequence_options);
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("match", RunMatch(*args));

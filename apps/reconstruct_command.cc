@@ -5,9 +5,12 @@
 // Sharded: --chunks A:B runs the frame and chunk stages of chunks [A, B) into
 // a shard folder; --from-shards runs the rest from the shards of every chunk
 // (apps/shards.h); `bundlekit plan` prints the ranges.
+#include <cstdio>
 #include <iostream>
 #include <memory>
+#include <new>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -19,6 +22,7 @@
 #include "apps/reconstruct_report.h"
 #include "apps/shards.h"
 #include "apps/solver_config.h"
+#include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/bundling/reconstruction.h"
@@ -33,6 +37,7 @@
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/interrupt.h"
+#include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
 
 namespace bundle {
@@ -51,7 +56,8 @@ struct ReconstructArgs {
   bool save_problem = false;
   int threads = 0;
   bool quiet = false;
-  std::string chunks;                    // --chunks A:B
+  bool strict = false;  // a bad frame fails the run (default: skip it)
+  std::string chunks;   // --chunks A:B
   std::vector<std::string> from_shards;  // --from-shards SHARD...
 };
 
@@ -91,15 +97,10 @@ Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options,
     }
   }
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.sets));
-  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, options));
   // tracking: is `bundlekit track`'s section; read and checked here too so
   // that one config file serves both commands.
-  TrackerOptions tracking;
-  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, &tracking));
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
+  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, options, nullptr));
   *config_yaml = config.ToYaml();
-  tracking.tsdf = options->tsdf;
-  BUNDLE_RETURN_IF_ERROR(ValidateOptions(tracking));
   options->bundling.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->mesh.num_threads = args.threads;
@@ -214,6 +215,12 @@ Status RunReconstruct(const ReconstructArgs& args) {
       "bundling", frames,
       "nothing was written; files already in " + args.out + " are unchanged"));
   if (!bundled.ok()) return bundled.status();
+  if (args.strict && !frames.FirstFailure().ok()) {
+    return Status(frames.FirstFailure().code(),
+                  frames.FirstFailure().message() +
+                      " (--strict stops at the first bad frame; nothing was "
+                      "written)");
+  }
   const BundlingResult& result = *bundled;
   if (result.num_invalid_frames == static_cast<int>(result.frames.size())) {
     // A run without a single pose has failed: say why, write nothing.
@@ -245,8 +252,28 @@ Status RunReconstruct(const ReconstructArgs& args) {
                 << " invalid: " << f.reason << "\n";
     }
   }
-  BUNDLE_RETURN_IF_ERROR(
-      WriteTumTrajectory(JoinPath(args.out, "trajectory.txt"), estimate));
+  // trajectory.txt is written before fusion so that an interrupt there keeps
+  // it; a run that fails later (fusion past the TSDF memory budget) must not
+  // leave it behind: run_failed puts back what the folder held before.
+  const std::string trajectory_path = JoinPath(args.out, "trajectory.txt");
+  const StatusOr<std::string> earlier_trajectory =
+      ReadFileToString(trajectory_path);
+  const auto run_failed = [&](const Status& failure) -> Status {
+    if (failure.code() == StatusCode::kCancelled) return failure;
+    std::string undo;
+    if (earlier_trajectory.ok()) {
+      const Status restored =
+          WriteFileAtomically(trajectory_path, *earlier_trajectory);
+      undo = restored.ok() ? "; trajectory.txt was restored to the earlier "
+                             "run's"
+                           : "; " + restored.message();
+    } else {
+      std::remove(trajectory_path.c_str());
+      undo = "; nothing was written";
+    }
+    return Status(failure.code(), failure.message() + undo);
+  };
+  BUNDLE_RETURN_IF_ERROR(WriteTumTrajectory(trajectory_path, estimate));
   if (args.save_problem) {
     BUNDLE_RETURN_IF_ERROR(
         result.global_problem.Write(JoinPath(args.out, "global_problem.bin")));
@@ -268,21 +295,42 @@ Status RunReconstruct(const ReconstructArgs& args) {
     TsdfVolume volume(options.tsdf);
     FusionSummary fused;
     frames.Reset();
-    BUNDLE_RETURN_IF_ERROR(
-        FuseFrames(frames, result.frames, options.bundling.front_end.frames,
-                   args.threads, !args.quiet, &volume, &fused));
+    Status fusion_status;
+    StatusOr<TriangleMesh> extracted = TriangleMesh();
+    Timer mesh_timer;
+    try {
+      fusion_status =
+          FuseFrames(frames, result.frames, options.bundling.front_end.frames,
+                     args.threads, !args.quiet, &volume, &fused);
+      mesh_timer.Restart();
+      if (fusion_status.ok() && InterruptSignal() == 0) {
+        extracted = ExtractMesh(volume, options.mesh);
+      }
+    } catch (const std::bad_alloc&) {
+      std::ostringstream out;
+      out << "fusion: out of memory (std::bad_alloc) with "
+          << volume.num_blocks() << " TSDF blocks at tsdf.voxel_size = "
+          << FormatDouble(options.tsdf.voxel_size)
+          << " m; use a coarser tsdf.voxel_size or a smaller "
+             "tsdf.max_memory_mb";
+      fusion_status = InternalError(out.str());
+    }
+    if (!fusion_status.ok() && fusion_status.code() != StatusCode::kCancelled) {
+      return run_failed(fusion_status);
+    }
     BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
         "fusion", frames,
         "trajectory.txt is complete; mesh.ply and the reports were not "
         "written"));
     tsdf_s = fused.seconds;
-    Timer mesh_timer;
-    StatusOr<TriangleMesh> extracted = ExtractMesh(volume, options.mesh);
-    if (!extracted.ok()) return extracted.status();
-    mesh = std::move(*extracted);
+    if (!extracted.ok() &&
+        extracted.status().code() != StatusCode::kCancelled) {
+      return run_failed(extracted.status());
+    }
     BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
         "during meshing; trajectory.txt is complete; mesh.ply and the reports "
         "were not written"));
+    mesh = std::move(*extracted);
     BUNDLE_RETURN_IF_ERROR(WritePly(JoinPath(args.out, "mesh.ply"), mesh));
     mesh_s = mesh_timer.ElapsedSeconds();
     views = RenderReconstructionViews(volume, reader->info().camera,
@@ -430,22 +478,29 @@ void AddReconstructCommand(CLI::App* app, int* exit_code) {
   sub->add_option("sequence", args->sequence,
                   "Sequence folder or file (TUM, ICL-NUIM, 7-Scenes, Redwood, "
                   ".sens); omitted: the synthetic scene");
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_option("--config", args->config,
-                  "YAML config (default: the embedded configs/default.yaml)");
+                  "YAML config (default: the embedded configs/default.yaml)")
+      ->check(ReadableFile());
   sub->add_option("--set", args->sets, "Override a config key: key=value")
       ->take_all();
   sub->add_option("--format", args->format,
                   "auto | tum | icl | 7scenes | redwood | sens")
       ->capture_default_str();
   sub->add_option("--camera", args->camera, "Camera preset or YAML file");
-  sub->add_option("--frames", args->frames,
-                  "Use the first N frames (0 = all; synthetic: its length)");
+  AddFrameCountOption(
+      sub, "--frames", &args->frames,
+      "Use the first N frames (0 = all; synthetic: its length)");
   sub->add_flag("--save-problem", args->save_problem,
                 "Also write the global bundling problem (global_problem.bin)");
-  sub->add_option("--threads", args->threads, "Threads (0 = all)")
-      ->capture_default_str();
+  AddThreadsOption(sub, &args->threads, "Threads (0 = all)");
   sub->add_flag("--quiet", args->quiet, "No progress or summary");
+  sub->add_flag("--strict", args->strict,
+                "Fail the run on a bad frame (unreadable or unusable images) "
+                "instead of skipping and reporting it");
+  AddVerboseFlag(sub);
   sub->add_option("--chunks", args->chunks,
                   "Shard run: only the frame and chunk stages of chunks A:B "
                   "(A <= chunk < B), written to OUT/chunks.bin + shard.json "

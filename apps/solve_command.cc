@@ -17,6 +17,7 @@
 
 #include "apps/commands.h"
 #include "apps/solver_config.h"
+#include "apps/third_party_log.h"
 #include "libbundle/eval/html_report.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
@@ -154,8 +155,11 @@ void AddSolveCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--set", args->sets,
                   "Override a key of the config: solver.key=value")
       ->take_all();
-  sub->add_option("--out", args->out, "Output folder")->required();
+  sub->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
   sub->add_flag("--quiet", args->quiet, "No summary line");
+  AddVerboseFlag(sub);
   sub->callback([args, exit_code] {
     *exit_code = ReportStatus("solve", RunSolve(*args));
   });

@@ -26,6 +26,7 @@
 // both files (the frames not tracked marked invalid) and exits 1.
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,7 @@
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
 #include "apps/sequence_options.h"
+#include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/frames/frame.h"
@@ -61,6 +63,7 @@ struct TrackArgs {
   double voxel_size = 0.0;  // <= 0: as the config says
   int threads = 0;
   bool quiet = false;
+  bool strict = false;  // a bad frame stops the run (default: skip it)
   SequenceOptions sequence_options;
 };
 
@@ -108,10 +111,7 @@ Status LoadOptions(const TrackArgs& args, TrackerOptions* options) {
   if (!sets.ok()) return sets.status();
   BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(*sets));
   PipelineOptions pipeline;
-  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, &pipeline));
-  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, options));
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
-  options->tsdf = pipeline.tsdf;
+  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, &pipeline, options));
   options->icp.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->raycast.num_threads = args.threads;
@@ -128,10 +128,6 @@ Status RunTrack(const TrackArgs& args) {
   Timer total;
   TrackerOptions options;
   BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options));
-  if (args.max_frames < 0) {
-    return InvalidArgument("--max-frames = " + std::to_string(args.max_frames) +
-                           "; must be >= 0 (0 = all)");
-  }
   StatusOr<std::unique_ptr<SequenceReader>> opened =
       OpenSequence(args.sequence, args.sequence_options);
   if (!opened.ok()) return opened.status();
@@ -163,6 +159,10 @@ Status RunTrack(const TrackArgs& args) {
   frame_options.depth.bilateral = false;
   frame_options.depth.erosion_radius = 0;
   frame_options.pyramid_levels = 1;
+  // The tracker does not use the dense cache; it only has to fit the images.
+  frame_options.dense.width = std::min(frame_options.dense.width, camera.width);
+  frame_options.dense.height =
+      std::min(frame_options.dense.height, camera.height);
   frame_options.num_threads = args.threads;
 
   std::unique_ptr<Tracker> tracker;
@@ -173,15 +173,50 @@ Status RunTrack(const TrackArgs& args) {
   int num_tracked = 0;  // frames Track() saw
   std::string stopped;  // why the run stopped early
   double tracking_seconds = 0;
+  // Bad frames (unreadable or unusable images): skipped, reported on stderr
+  // and in report.json, an invalid line in trajectory.txt; --strict stops.
+  nlohmann::json invalid = nlohmann::json::array();
+  int next = 0;  // the first frame not handled yet
   Progress progress("track", num_frames, !args.quiet);
   for (int i = 0; i < num_frames; ++i) {
+    next = i + 1;
     StatusOr<RgbdFrame> frame = reader.ReadFrame(i);
-    if (!frame.ok()) return frame.status();
-    StatusOr<FrameImages> images =
-        PreprocessFrame(frame->color, frame->depth, camera, frame_options);
-    if (!images.ok()) {
-      return DataError("frame " + std::to_string(i) + ": " +
-                       images.status().message());
+    Status bad = frame.status();
+    std::optional<FrameImages> images;
+    if (bad.ok()) {
+      StatusOr<FrameImages> pre =
+          PreprocessFrame(frame->color, frame->depth, camera, frame_options);
+      if (pre.ok()) {
+        images = std::move(*pre);
+      } else {
+        bad = DataError("frame " + std::to_string(i) + ": " +
+                        pre.status().message());
+      }
+    }
+    if (!bad.ok()) {
+      if (bad.code() == StatusCode::kCancelled) return bad;
+      if (args.strict) {
+        return Status(bad.code(),
+                      bad.message() +
+                          " (--strict stops at the first bad frame; nothing "
+                          "was written)");
+      }
+      if (!args.quiet) {
+        std::cerr << "bundlekit track: frame " << i
+                  << " invalid: " << bad.message() << "\n";
+      }
+      StampedPose pose;
+      pose.timestamp = reader.Frame(i).timestamp;
+      pose.valid = false;
+      estimate.push_back(pose);
+      ++num_lost;
+      invalid.push_back({{"frame", i}, {"reason", bad.message()}});
+      frames.push_back({{"index", i},
+                        {"timestamp", pose.timestamp},
+                        {"valid", false},
+                        {"message", bad.message()}});
+      progress.Advance();
+      continue;
     }
     if (tracker == nullptr) {
       tracker = std::make_unique<Tracker>(options, images->camera);
@@ -232,8 +267,14 @@ Status RunTrack(const TrackArgs& args) {
     }
   }
   progress.Finish();
+  if (num_tracked == 0) {
+    return DataError(
+        "no frame could be tracked (" + std::to_string(num_frames) +
+        " bad frames; frame 0: " + invalid[0]["reason"].get<std::string>() +
+        "); nothing was written");
+  }
   // The frames after a stop: invalid lines, so the file has one per frame.
-  for (int i = num_tracked; i < num_frames; ++i) {
+  for (int i = next; i < num_frames; ++i) {
     StampedPose pose;
     pose.timestamp = reader.Frame(i).timestamp;
     pose.valid = false;
@@ -261,6 +302,7 @@ Status RunTrack(const TrackArgs& args) {
   if (!stopped.empty()) report["stopped"] = stopped;
   report["ms_per_frame"] = 1000.0 * tracking_seconds / num_tracked;
   report["per_frame"] = frames;
+  report["invalid"] = invalid;
   if (!ground_truth.empty()) {
     StatusOr<AteResult> ate = ComputeAte(ground_truth, estimate);
     if (ate.ok()) {
@@ -289,8 +331,8 @@ Status RunTrack(const TrackArgs& args) {
   }
   if (!stopped.empty()) {
     return DataError(
-        "stopped at " + stopped + "; frames " + std::to_string(num_tracked) +
-        ".." + std::to_string(num_frames - 1) + " written as invalid to " +
+        "stopped at " + stopped + "; frames " + std::to_string(next) + ".." +
+        std::to_string(num_frames - 1) + " written as invalid to " +
         JoinPath(args.out, "trajectory.txt"));
   }
   return Status::Ok();
@@ -304,10 +346,14 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
       "track", "Dense ICP tracking (KinectFusion baseline) of a sequence");
   command->add_option("sequence", args->sequence, "Sequence folder or file")
       ->required();
-  command->add_option("--out", args->out, "Output folder")->required();
-  command->add_option("--config", args->config,
-                      "YAML config (default: the embedded "
-                      "configs/default.yaml); its tracking: section");
+  command->add_option("--out", args->out, "Output folder")
+      ->check(OutputFolder())
+      ->required();
+  command
+      ->add_option("--config", args->config,
+                   "YAML config (default: the embedded "
+                   "configs/default.yaml); its tracking: section")
+      ->check(ReadableFile());
   command->add_option("--set", args->sets,
                       "Override a config key, e.g. "
                       "--set tracking.icp.metric=symmetric (repeatable)");
@@ -315,7 +361,7 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
                       "Shortcut: icp (tracking.mode=frame_to_frame), "
                       "icp-model (frame_to_model), rgbd (frame_to_model + "
                       "tracking.icp.color_weight=0.01); default: the config");
-  command->add_option("--max-frames", args->max_frames,
+  AddFrameCountOption(command, "--max-frames", &args->max_frames,
                       "Track only the first N frames (0 = all)");
   command
       ->add_option("--downsample", args->downsample,
@@ -327,9 +373,13 @@ void AddTrackCommand(CLI::App* app, int* exit_code) {
       ->add_option("--voxel-size", args->voxel_size,
                    "Shortcut for tsdf.voxel_size, metres")
       ->check(CLI::PositiveNumber);
-  command->add_option("--threads", args->threads, "Threads (0 = all)");
+  AddThreadsOption(command, &args->threads, "Threads (0 = all)");
   command->add_flag("--quiet", args->quiet, "No progress or summary");
+  command->add_flag("--strict", args->strict,
+                    "Stop at the first bad frame (unreadable or unusable "
+                    "images) instead of skipping and reporting it");
   AddSequenceOptions(command, &args->sequence_options);
+  AddVerboseFlag(command);
   command->callback([args, exit_code]() {
     *exit_code = ReportStatus("track", RunTrack(*args));
   });

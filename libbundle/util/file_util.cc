@@ -28,13 +28,27 @@ Status SyncFile(const std::string& path) {
 
 }  // namespace
 
-StatusOr<std::string> ReadFileToString(const std::string& path) {
+Status CheckReadableFile(const std::string& path) {
   std::error_code ec;
-  if (!std::filesystem::exists(path, ec)) {
-    return NotFound(path + ": no such file");
+  const std::filesystem::file_status status = std::filesystem::status(path, ec);
+  if (!std::filesystem::exists(status)) {
+    return NotFound("'" + path + "' does not exist");
   }
+  if (std::filesystem::is_directory(status)) {
+    return IoError("'" + path + "' is a directory");
+  }
+  if (::access(path.c_str(), R_OK) != 0) {
+    return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::string> ReadFileToString(const std::string& path) {
+  BUNDLE_RETURN_IF_ERROR(CheckReadableFile(path));
   std::ifstream in(path, std::ios::binary);
-  if (!in) return IoError(path + ": cannot open for reading");
+  if (!in) {
+    return IoError(path + ": cannot open for reading: " + std::strerror(errno));
+  }
   std::ostringstream buffer;
   buffer << in.rdbuf();
   if (in.bad()) return IoError(path + ": read failed");
@@ -55,11 +69,24 @@ Status WriteFileAtomically(const std::string& path,
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) {
-      return IoError("cannot create " + tmp + ": " + std::strerror(errno));
+      // Named by the file the caller asked for, not by its temp name.
+      const std::string why = std::strerror(errno);
+      const std::filesystem::path folder =
+          std::filesystem::path(path).parent_path();
+      std::error_code ec;
+      if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+        return IoError("cannot write " + path + ": folder '" + folder.string() +
+                       "' does not exist");
+      }
+      return IoError("cannot write " + path + ": " + why);
     }
+    errno = 0;
     Status status = write(out);
     out.flush();
-    if (status.ok() && !out) status = IoError("write failed: " + tmp);
+    if (status.ok() && !out) {
+      status = IoError("cannot write " + path + ": " +
+                       (errno != 0 ? std::strerror(errno) : "write failed"));
+    }
     if (!status.ok()) {
       out.close();
       std::remove(tmp.c_str());
