@@ -1,6 +1,7 @@
 // bundlekit eval: ATE / RPE of an estimated trajectory against ground truth
 // exactly as TUM's evaluate_ate.py / evaluate_rpe.py define them, an SVG
 // plot, and mesh accuracy / completeness.
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -55,6 +56,7 @@ StatusOr<Trajectory> LoadTrajectory(const std::string& path,
 }
 
 std::string Fixed(double value) {
+  if (!(std::fabs(value) < 1e15)) return FormatDouble(value);  // no 300 digits
   char buffer[32];
   std::snprintf(buffer, sizeof(buffer), "%.6f", value);
   return buffer;

@@ -13,7 +13,10 @@
 namespace bundle {
 namespace {
 
+// Fixed-point, except for magnitudes where that would print hundreds of
+// digits (a timestamp of 1e300): those in the shortest exact form.
 std::string Fixed(double value, int decimals) {
+  if (!(std::fabs(value) < 1e15)) return FormatDouble(value);
   std::ostringstream out;
   out << std::fixed << std::setprecision(decimals) << value;
   return out.str();

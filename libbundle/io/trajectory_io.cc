@@ -37,6 +37,8 @@ std::string NormalizeSeparators(std::string line) {
 }
 
 std::string FormatTimestamp(double timestamp) {
+  // %.6f of 1e300 needs 308 characters: huge stamps in the exact short form.
+  if (!(std::fabs(timestamp) < 1e15)) return FormatDouble(timestamp);
   char buffer[64];
   std::snprintf(buffer, sizeof(buffer), "%.6f", timestamp);
   return buffer;

@@ -13,6 +13,7 @@
 
 #include <gtest/gtest.h>
 
+#include "libbundle/util/string_util.h"
 #include "tests/robustness/robustness.h"
 
 namespace bundle {
@@ -379,6 +380,22 @@ TEST_F(HostileInput, EvalOnTooFewPosesWarnsAndPrintsNumbersShort) {
       << run.output;
   EXPECT_TRUE(Contains(run.output, "within 0.05 s")) << run.output;
   EXPECT_FALSE(Contains(run.output, "0.0500000")) << run.output;
+}
+
+// A last timestamp of 1e300: the time span is printed short, not as 300
+// digits.
+TEST_F(HostileInput, HugeTimestampsPrintShort) {
+  for (const char* list : {"rgb.txt", "depth.txt"}) {
+    std::string text = ReadFile(Seq(list));
+    const size_t last = text.rfind('\n', text.size() - 2) + 1;
+    text.replace(last, text.find(' ', last) - last, "1e300");
+    WriteTextFile(Seq(list), text);
+  }
+  const CommandResult run = RunBundlekit("info " + SequenceArgs());
+  EXPECT_TRUE(Contains(run.output, "1e+300")) << run.output;
+  for (const std::string& line : Split(run.output, '\n')) {
+    EXPECT_LT(line.size(), 200u) << line;
+  }
 }
 
 TEST_F(HostileInput, PlotIntoAMissingFolderIsNamedByItsOwnName) {
