@@ -10,9 +10,13 @@
 //   tukey:  kappa = a^2/3 (1 - 3 w^2 + 2 |w|^3),
 //           c = a (|w| - 1) sqrt((2|w| + 1)/3)
 // Minimising over w gives back a^2 log(1 + s/a^2) and Tukey's biweight.
-// One weight per block (LossScope::kBlock) or per row (kPerResidual),
-// started at the IRLS weight sqrt(rho'(s)). Huber (convex, where IRLS is
-// already safe) and l2 blocks keep IRLS in the same solve.
+// One weight per block, started at the IRLS weight sqrt(rho'(s)). Huber
+// (convex, where IRLS is already safe) and l2 blocks keep IRLS in the same
+// solve, and so do blocks with LossScope::kPerResidual (the dense pixels):
+// one weight per row in the block's weight block would make its H block
+// and the block pairs of the evaluator quadratic in the rows (a dense pair
+// of a few thousand pixels: millions of entries), and splitting the rows
+// into terms of their own would evaluate the whole block once per row.
 #include <algorithm>
 #include <cmath>
 #include <memory>
@@ -167,7 +171,7 @@ SolverSummary LiftingSolver::Solve(NllsProblem* problem) {
   for (int k = 0; k < problem->NumResidualBlocks(); ++k) {
     const auto& term = problem->residual_block(k);
     const RobustLoss& loss = override_loss ? *override_loss : term.loss;
-    if (!IsLifted(loss.type)) {
+    if (!IsLifted(loss.type) || term.loss_scope == LossScope::kPerResidual) {
       lifted.AddResidualBlock(std::make_unique<BorrowedTerm>(term.term.get()),
                               term.blocks, term.weight, loss, term.loss_scope);
       continue;

@@ -142,8 +142,8 @@ struct SolverOptions {
   int lbfgs_max_line_search_steps = 40;
 
   // Robust losses in gauss_newton / levenberg_marquardt: IRLS, or lifting
-  // for the non-convex kernels (cauchy, tukey; huber and l2 blocks keep
-  // IRLS in the same solve).
+  // for the non-convex kernels (cauchy, tukey) on blocks with a block loss;
+  // huber, l2 and per-residual (dense) blocks keep IRLS in the same solve.
   RobustStrategy robust = RobustStrategy::kIrls;
   // Robust loss for every residual block; "problem" keeps each block's own.
   bool override_loss = false;  // solver.loss != problem
