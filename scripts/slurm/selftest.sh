@@ -8,10 +8,11 @@
 #      temp folder, on free local ports, in the foreground of background
 #      jobs (no systemd needed);
 #   3. renders a synthetic sequence, submits its sharded reconstruction with
-#      reconstruct_array.sh and, alongside, runs the one-process
+#      submit_manifest.sh and, alongside, runs the one-process
 #      `bundlekit reconstruct`; compares trajectory.txt and mesh.ply;
-#   4. deletes one shard and the result, resubmits: only that shard runs
-#      again, the others are reused, and the result is the same bytes;
+#   4. deletes one shard and the result, resubmits (reconstruct_array.sh):
+#      only that shard runs again, the others are reused, and the result is
+#      the same bytes;
 #   5. stops the daemons and removes the temp folder (on any exit).
 # usage: selftest.sh [BUNDLEKIT]   (or env BUNDLEKIT; default build/bundlekit)
 #   BUNDLE_SLURM_FRAMES    frames of the synthetic sequence (default 40)
@@ -193,12 +194,20 @@ say "cluster up: slurmctld :$ctld_port, slurmd :$slurmd_port, $(sinfo -h -o '%P 
 "$bundlekit" synth --out "$tmp/seq" --frames "$frames" --no-mesh --quiet ||
   fail "bundlekit synth failed"
 
-# Submits the sequence through reconstruct_array.sh, sets array_id, merge_id.
+# Submits the sequence through submit_manifest.sh (a one-line manifest:
+# $1 = manifest) or reconstruct_array.sh ($1 = array); sets array_id, merge_id.
 submit() {
   local ids
-  ids=$("$here/reconstruct_array.sh" --bundlekit "$bundlekit" \
-          --shards "$num_shards" --threads 1 "$tmp/seq" "$tmp/out") ||
-    fail "reconstruct_array.sh failed"
+  if [ "$1" = manifest ]; then
+    printf '# selftest\nseq out\n' >"$tmp/manifest.txt"
+    ids=$("$here/submit_manifest.sh" --bundlekit "$bundlekit" \
+            --shards "$num_shards" --threads 1 "$tmp/manifest.txt" | cut -f3-) ||
+      fail "submit_manifest.sh failed"
+  else
+    ids=$("$here/reconstruct_array.sh" --bundlekit "$bundlekit" \
+            --shards "$num_shards" --threads 1 "$tmp/seq" "$tmp/out") ||
+      fail "reconstruct_array.sh failed"
+  fi
   read -r array_id merge_id <<<"$ids"
   [ "$array_id" = - ] || submitted+=("$array_id")
   submitted+=("$merge_id")
@@ -232,7 +241,7 @@ same_result() {
 }
 
 t0=$SECONDS
-submit
+submit manifest
 say "submitted $num_shards shards of $frames frames: array $array_id, merge $merge_id"
 # The reference, while the cluster works on the shards.
 "$bundlekit" reconstruct "$tmp/seq" --out "$tmp/one" --threads 1 --quiet ||
@@ -245,7 +254,7 @@ say "sharded run = one-process run, byte for byte ($((SECONDS - t0)) s)"
 lost=$(sed -n 2p "$tmp/out/plan.txt")
 rm -rf "$tmp/out/shards/${lost/:/_}" "$tmp/out"/{trajectory.txt,mesh.ply,report.json}
 t0=$SECONDS
-submit
+submit array
 [ "$array_id" != - ] || fail "resubmission ran no shard"
 tasks=$(scontrol -o show job "$array_id" | grep -c 'JobId=')
 [ "$tasks" = 1 ] || fail "resubmission ran $tasks shards, not the 1 lost"
