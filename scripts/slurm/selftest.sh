@@ -71,17 +71,19 @@ tmp=$(mktemp -d /tmp/bundlekit-slurm.XXXXXX)
 daemons=()   # pids of the daemons this script started
 submitted=() # job ids, cancelled on exit
 cleanup() {
-  local status=$? pid i
+  local status=$? pid alive deadline
   trap - EXIT INT TERM
   if [ ${#submitted[@]} -gt 0 ]; then
     scancel "${submitted[@]}" 2>/dev/null || true
   fi
   for pid in "${daemons[@]}"; do kill "$pid" 2>/dev/null || true; done
-  for i in $(seq 50); do
-    for pid in "${daemons[@]}"; do
-      kill -0 "$pid" 2>/dev/null && { sleep 0.1; continue 2; }
-    done
-    break
+  # They save their state and exit within a second or so; 5 s at most.
+  deadline=$((SECONDS + 5))
+  while [ "$SECONDS" -lt "$deadline" ]; do
+    alive=0
+    for pid in "${daemons[@]}"; do kill -0 "$pid" 2>/dev/null && alive=1; done
+    [ "$alive" = 1 ] || break
+    sleep 0.1
   done
   for pid in "${daemons[@]}"; do kill -9 "$pid" 2>/dev/null || true; done
   if [ "${BUNDLE_SLURM_KEEP:-0}" = 1 ]; then
