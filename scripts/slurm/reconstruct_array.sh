@@ -19,6 +19,8 @@
 #   --chunks-per-shard K  instead of --shards
 #   --threads T           threads = --cpus-per-task of each job
 #                         (env BUNDLE_SLURM_THREADS; default 4)
+#   --merge-threads T     threads of the merge job (default: --threads); it
+#                         runs alone after the shards, so it may take more
 #   --config FILE         bundlekit YAML config
 #   --max-running K       at most K shards run at once (--array=...%K)
 #   --sbatch ARG          extra sbatch argument for every job, repeatable
@@ -48,6 +50,7 @@ bundlekit=${BUNDLEKIT:-}
 shards=${BUNDLE_SLURM_SHARDS:-4}
 chunks_per_shard=
 threads=${BUNDLE_SLURM_THREADS:-4}
+merge_threads=
 config=
 max_running=
 force=0
@@ -65,6 +68,8 @@ while [ $# -gt 0 ]; do
     --chunks-per-shard=*) chunks_per_shard=${1#*=}; shift ;;
     --threads) threads=${2:?--threads needs T}; shift 2 ;;
     --threads=*) threads=${1#*=}; shift ;;
+    --merge-threads) merge_threads=${2:?--merge-threads needs T}; shift 2 ;;
+    --merge-threads=*) merge_threads=${1#*=}; shift ;;
     --config) config=${2:?--config needs a file}; shift 2 ;;
     --config=*) config=${1#*=}; shift ;;
     --max-running) max_running=${2:?--max-running needs K}; shift 2 ;;
@@ -82,6 +87,9 @@ done
 [ ${#positional[@]} -eq 2 ] || usage
 is_count() { [[ $1 =~ ^[1-9][0-9]*$ ]]; }
 is_count "$threads" || die "--threads = '$threads'; must be an integer >= 1"
+merge_threads=${merge_threads:-$threads}
+is_count "$merge_threads" ||
+  die "--merge-threads = '$merge_threads'; must be an integer >= 1"
 if [ -n "$chunks_per_shard" ]; then
   is_count "$chunks_per_shard" ||
     die "--chunks-per-shard = '$chunks_per_shard'; must be an integer >= 1"
@@ -155,8 +163,7 @@ run_sbatch() {
     sbatch --parsable "$@" | cut -d';' -f1
   fi
 }
-common=(--cpus-per-task "$threads" "${sbatch_args[@]}")
-job_args=("$bundlekit" "$sequence" "$out" "$threads" "${extra[@]}")
+job_args=("$bundlekit" "$sequence" "$out")
 
 array_id=-
 dependency=()
@@ -164,8 +171,9 @@ if [ -n "$missing" ]; then
   echo "reconstruct_array.sh: $name: shards $missing of $num_shards to run" >&2
   array_id=$(run_sbatch --job-name "bk-shard-$name" \
     --array "$missing${max_running:+%$max_running}" \
-    --output "$out/logs/shard-%a.%A.log" "${common[@]}" \
-    "$here/shard.sbatch" "${job_args[@]}")
+    --output "$out/logs/shard-%a.%A.log" --cpus-per-task "$threads" \
+    "${sbatch_args[@]}" "$here/shard.sbatch" "${job_args[@]}" "$threads" \
+    "${extra[@]}")
   dependency=(--dependency "afterok:$array_id" --kill-on-invalid-dep=yes)
 elif [ "$force" = 0 ] && [ -s "$out/report.json" ]; then
   echo "reconstruct_array.sh: $name: all $num_shards shards and" \
@@ -176,6 +184,7 @@ else
   echo "reconstruct_array.sh: $name: all $num_shards shards exist" >&2
 fi
 merge_id=$(run_sbatch --job-name "bk-merge-$name" "${dependency[@]}" \
-  --output "$out/logs/merge.%j.log" "${common[@]}" \
-  "$here/merge.sbatch" "${job_args[@]}")
+  --output "$out/logs/merge.%j.log" --cpus-per-task "$merge_threads" \
+  "${sbatch_args[@]}" "$here/merge.sbatch" "${job_args[@]}" "$merge_threads" \
+  "${extra[@]}")
 echo "$array_id $merge_id"

@@ -203,7 +203,8 @@ submit() {
   if [ "$1" = manifest ]; then
     printf '# selftest\nseq out\n' >"$tmp/manifest.txt"
     ids=$("$here/submit_manifest.sh" --bundlekit "$bundlekit" \
-            --shards "$num_shards" --threads 1 "$tmp/manifest.txt" | cut -f3-) ||
+            --shards "$num_shards" --threads 1 --merge-threads 2 \
+            "$tmp/manifest.txt" | cut -f3-) ||
       fail "submit_manifest.sh failed"
   else
     ids=$("$here/reconstruct_array.sh" --bundlekit "$bundlekit" \

@@ -9,7 +9,8 @@
 #              blank lines are skipped
 #   --config FILE   config of the lines that name none
 #   OPTIONS, ARGS   those of reconstruct_array.sh (--shards, --threads,
-#                   --bundlekit, --sbatch, --max-running, --force, --dry-run)
+#                   --merge-threads, --bundlekit, --sbatch, --max-running,
+#                   --force, --dry-run)
 # Every line is checked before anything is submitted: a line with too few or
 # too many fields, a missing sequence or config, or an output folder of two
 # lines is an error naming MANIFEST:LINE, and nothing is submitted.
@@ -36,12 +37,12 @@ while [ $# -gt 0 ]; do
     --config) default_config=${2:?--config needs a file}; shift 2 ;;
     --config=*) default_config=${1#*=}; shift ;;
     # Options of reconstruct_array.sh with a value.
-    --bundlekit|--shards|--chunks-per-shard|--threads|--max-running|--sbatch)
+    --bundlekit|--shards|--chunks-per-shard|--threads|--merge-threads|--max-running|--sbatch)
       [ $# -ge 2 ] || die "$1 needs a value"
       options+=("$1" "$2"); shift 2 ;;
     -h|--help) usage 0 ;;
     --) shift; extra=("$@"); break ;;
-    --force|--dry-run|--bundlekit=*|--shards=*|--chunks-per-shard=*|--threads=*|--max-running=*|--sbatch=*)
+    --force|--dry-run|--bundlekit=*|--shards=*|--chunks-per-shard=*|--threads=*|--merge-threads=*|--max-running=*|--sbatch=*)
       options+=("$1"); shift ;;
     -*) die "unknown option $1 (--help lists them)" ;;
     *) [ -z "$manifest" ] || usage; manifest=$1; shift ;;
