@@ -44,10 +44,14 @@ Status CheckStageInterrupt(const std::string& stage,
                            const InterruptibleReader& reader,
                            const std::string& outputs) {
   const int refused = reader.FirstRefusedFrame();
+  const int read = reader.NumFramesRead();
   const std::string where =
       refused >= 0 ? "stopped before frame " + std::to_string(refused) +
                          " of " + std::to_string(reader.NumFrames())
-                   : "after reading its frames";
+      : read < reader.NumFrames()
+          ? "stopped after reading " + std::to_string(read) + " of " +
+                std::to_string(reader.NumFrames()) + " frames"
+          : "after reading its frames";
   return CheckInterrupt("during " + stage + " (" + where + "); " + outputs);
 }
 

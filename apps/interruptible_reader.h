@@ -49,7 +49,9 @@ class InterruptibleReader : public SequenceReader {
 
 // Ok when no signal arrived; else Cancelled("interrupted by SIGINT during
 // <stage> (stopped before frame K of N); <outputs>"), where K is the first
-// frame `reader` refused ("after reading its frames" when none was) and
+// frame `reader` refused ("stopped after reading R of N frames" when none
+// was but the stage stopped early, "after reading its frames" when all were
+// read) and
 // `outputs` says what was and was not written.
 Status CheckStageInterrupt(const std::string& stage,
                            const InterruptibleReader& reader,

@@ -102,9 +102,9 @@ TEST_F(SolveCommandTest, ConfigFileAndOverrides) {
 TEST_F(SolveCommandTest, BadConfigIsExitTwoNamingKeyAndAllowedValues) {
   const std::string out = dir_.File("bad");
   testing::CommandResult run = RunBundlekit(
-      "solve " + problem_ + " --set solver.type=newton --out " + out);
+      "solve " + problem_ + " --set solver.type=newtonian --out " + out);
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.output.find("solver.type = 'newton'; allowed values: "
+  EXPECT_NE(run.output.find("solver.type = 'newtonian'; allowed values: "
                             "gauss_newton | levenberg_marquardt | lbfgs | "
                             "ceres"),
             std::string::npos)

@@ -117,12 +117,14 @@ TEST(SynthCommand, BadUsageExitsWithTwo) {
   EXPECT_TRUE(Contains(run.output, "--trajectory")) << run.output;
 }
 
-TEST(SynthCommand, UnwritableOutputExitsWithOne) {
+// An --out that names a file is a bad option value (exit 2), as `--out ""`.
+TEST(SynthCommand, OutputThatIsAFileExitsWithTwo) {
   bundle::testing::ScopedTempDir dir;
   bundle::testing::WriteTextFile(dir.File("file"), "x");
   const RunResult run =
       RunBundlekit("synth --out '" + dir.File("file") + "' --frames 1 --quiet");
-  EXPECT_EQ(run.exit_code, 1) << run.output;
+  EXPECT_EQ(run.exit_code, 2) << run.output;
+  EXPECT_TRUE(Contains(run.output, "exists and is not a folder")) << run.output;
 }
 
 }  // namespace

@@ -104,7 +104,9 @@ std::vector<std::string> ReconstructArgs(const ScopedTempDir& dir,
 TEST(Interrupt, SigintDuringBundlingKeepsEarlierOutputs) {
   ScopedTempDir dir;
   EarlierOutputs outputs(dir.File("out"));
-  Process run(ReconstructArgs(dir, outputs.dir(), 40), dir.File("log.txt"));
+  // Long enough that the frames are still being read after 1 s (at 160x120
+  // the chunk stages read ~40 frames/s here).
+  Process run(ReconstructArgs(dir, outputs.dir(), 300), dir.File("log.txt"));
   Sleep(1.0);
   ASSERT_TRUE(run.Running()) << run.Output();
   run.Signal(SIGINT);
@@ -117,7 +119,10 @@ TEST(Interrupt, SigintDuringBundlingKeepsEarlierOutputs) {
   EXPECT_EQ(exit_code, 1) << output;
   EXPECT_TRUE(Contains(output, "interrupted by SIGINT during bundling"))
       << output;
-  EXPECT_TRUE(Contains(output, "stopped before frame")) << output;
+  // Stopped inside the reader or between chunks.
+  EXPECT_TRUE(Contains(output, "stopped before frame") ||
+              Contains(output, "stopped after reading"))
+      << output;
   EXPECT_TRUE(Contains(output, "nothing was written")) << output;
   EXPECT_EQ(outputs.Changed(), std::vector<std::string>{});
   EXPECT_EQ(outputs.Leftovers(), std::vector<std::string>{});
