@@ -34,6 +34,16 @@ Status ReadTerms(const ConfigSection& s, BundleTermOptions* terms) {
       s.Get("dense_min_normal_dot", &terms->dense.min_normal_dot));
   BUNDLE_RETURN_IF_ERROR(
       s.Get("dense_max_depth_difference", &terms->dense.max_depth_difference));
+  BUNDLE_RETURN_IF_ERROR(
+      s.Get("sparse_noise_aware", &terms->sparse_noise_aware));
+  const ConfigSection noise = s.Section("sparse_noise");
+  BUNDLE_RETURN_IF_ERROR(
+      noise.Get("axial_sigma_at_1m", &terms->sparse_noise.axial_sigma_at_1m));
+  BUNDLE_RETURN_IF_ERROR(noise.Get("lateral_sigma_at_1m",
+                                   &terms->sparse_noise.lateral_sigma_at_1m));
+  BUNDLE_RETURN_IF_ERROR(
+      noise.Get("min_sigma", &terms->sparse_noise.min_sigma));
+  BUNDLE_RETURN_IF_ERROR(s.Get("normalize_terms", &terms->normalize_terms));
   return s.Get("dense_pixel_stride", &terms->dense_pixel_stride);
 }
 

@@ -7,6 +7,7 @@
 #include "libbundle/util/byte_io.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
+#include "residuals/noise_aware_keypoint_residual.h"
 #include "residuals/photometric_residual.h"
 #include "residuals/point_to_plane_residual.h"
 #include "residuals/sparse_keypoint_residual.h"
@@ -100,7 +101,7 @@ bool Fail(std::string* error, const std::string& message) {
 // ---------------------------------------------------------------------------
 constexpr char kMagic[8] = {'B', 'N', 'D', 'L', 'P', 'R', 'O', 'B'};
 constexpr char kEnd[4] = {'E', 'N', 'D', '.'};
-constexpr uint32_t kVersion = 1;
+constexpr uint32_t kVersion = 2;
 
 uint32_t LossCode(LossType type) { return static_cast<uint32_t>(type); }
 
@@ -121,7 +122,8 @@ bool BundleTermOptions::Validate(std::string* error) const {
   if (!sparse_loss.Validate("bundle.sparse_loss", error) ||
       !depth_loss.Validate("bundle.depth_loss", error) ||
       !color_loss.Validate("bundle.color_loss", error) ||
-      !dense.Validate(error)) {
+      !dense.Validate(error) ||
+      !sparse_noise.Validate("bundle.sparse_noise", error)) {
     return false;
   }
   if (dense_pixel_stride < 1) {
@@ -199,8 +201,30 @@ NllsProblem BundleProblem::BuildNllsProblem() const {
     problem.AddParameterBlock(poses_[i].data(), 7, manifold);
     if (IsConstant(i)) problem.SetParameterBlockConstant(i);
   }
+  // Per-term weights: per row, or divided by the term's row count.
+  auto term_weight = [this](double weight, size_t rows) {
+    if (!terms_.normalize_terms || rows == 0) return weight;
+    return weight / static_cast<double>(rows);
+  };
   if (terms_.sparse_weight > 0.0) {
+    const double weight = term_weight(terms_.sparse_weight, 3 * sparse_.size());
     for (const SparseCorrespondence& c : sparse_) {
+      if (terms_.sparse_noise_aware) {
+        const Matrix3d sqrt_information = KeypointSqrtInformation(
+            pose(c.frame_i).RotationMatrix(), c.point_in_cam_i,
+            pose(c.frame_j).RotationMatrix(), c.point_in_cam_j,
+            terms_.sparse_noise);
+        problem.AddResidualBlock(
+            MakeTerm(NoiseAwareKeypointResidualAnalytic(
+                         c.point_in_cam_i, c.point_in_cam_j, sqrt_information),
+                     [](const NoiseAwareKeypointResidualAnalytic& a) {
+                       return NoiseAwareKeypointResidual::Create(
+                           a.plain.point_in_cam_i, a.plain.point_in_cam_j,
+                           a.sqrt_information);
+                     }),
+            {c.frame_i, c.frame_j}, weight, terms_.sparse_loss);
+        continue;
+      }
       problem.AddResidualBlock(
           MakeTerm(SparseKeypointResidualAnalytic(c.point_in_cam_i,
                                                   c.point_in_cam_j),
@@ -208,14 +232,19 @@ NllsProblem BundleProblem::BuildNllsProblem() const {
                      return SparseKeypointResidual::Create(a.point_in_cam_i,
                                                            a.point_in_cam_j);
                    }),
-          {c.frame_i, c.frame_j}, terms_.sparse_weight, terms_.sparse_loss);
+          {c.frame_i, c.frame_j}, weight, terms_.sparse_loss);
     }
   }
   const int stride = terms_.dense_pixel_stride;
   const DenseResidualOptions& dense = terms_.dense;
-  std::vector<int> depth_pixels;
-  std::vector<int> color_pixels;
-  for (const DensePair& pair : dense_pairs_) {
+  // Pixels of each pair first, so that the normalised weights know the row
+  // counts.
+  std::vector<std::vector<int>> depth_pixels(dense_pairs_.size());
+  std::vector<std::vector<int>> color_pixels(dense_pairs_.size());
+  size_t num_depth = 0;
+  size_t num_color = 0;
+  for (size_t p = 0; p < dense_pairs_.size(); ++p) {
+    const DensePair& pair = dense_pairs_[p];
     const DenseFrame* frame_i = &dense_frames_[pair.frame_i];
     const DenseFrame* frame_j = &dense_frames_[pair.frame_j];
     const bool depth = terms_.depth_weight > 0.0 && !frame_j->normals.empty() &&
@@ -223,30 +252,37 @@ NllsProblem BundleProblem::BuildNllsProblem() const {
     const bool color = terms_.color_weight > 0.0 &&
                        !frame_j->gradient_u.empty() &&
                        !frame_i->gradient_u.empty();
-    depth_pixels.clear();
-    color_pixels.clear();
     for (int pixel = 0; pixel < frame_j->NumPixels(); pixel += stride) {
       if (!frame_j->HasValidDepth(pixel)) continue;
       if (depth && frame_j->HasValidNormal(pixel))
-        depth_pixels.push_back(pixel);
+        depth_pixels[p].push_back(pixel);
       if (color && std::isfinite(frame_j->gradient_u[pixel]) &&
           std::isfinite(frame_j->gradient_v[pixel])) {
-        color_pixels.push_back(pixel);
+        color_pixels[p].push_back(pixel);
       }
     }
-    if (!depth_pixels.empty()) {
-      problem.AddResidualBlock(std::make_unique<DepthPairTerm>(
-                                   frame_i, frame_j, depth_pixels, dense),
-                               {pair.frame_i, pair.frame_j},
-                               terms_.depth_weight, terms_.depth_loss,
-                               LossScope::kPerResidual);
+    num_depth += depth_pixels[p].size();
+    num_color += color_pixels[p].size();
+  }
+  const double depth_weight = term_weight(terms_.depth_weight, num_depth);
+  const double color_weight = term_weight(terms_.color_weight, num_color);
+  for (size_t p = 0; p < dense_pairs_.size(); ++p) {
+    const DensePair& pair = dense_pairs_[p];
+    const DenseFrame* frame_i = &dense_frames_[pair.frame_i];
+    const DenseFrame* frame_j = &dense_frames_[pair.frame_j];
+    if (!depth_pixels[p].empty()) {
+      problem.AddResidualBlock(
+          std::make_unique<DepthPairTerm>(frame_i, frame_j,
+                                          std::move(depth_pixels[p]), dense),
+          {pair.frame_i, pair.frame_j}, depth_weight, terms_.depth_loss,
+          LossScope::kPerResidual);
     }
-    if (!color_pixels.empty()) {
-      problem.AddResidualBlock(std::make_unique<ColorPairTerm>(
-                                   frame_i, frame_j, color_pixels, dense),
-                               {pair.frame_i, pair.frame_j},
-                               terms_.color_weight, terms_.color_loss,
-                               LossScope::kPerResidual);
+    if (!color_pixels[p].empty()) {
+      problem.AddResidualBlock(
+          std::make_unique<ColorPairTerm>(frame_i, frame_j,
+                                          std::move(color_pixels[p]), dense),
+          {pair.frame_i, pair.frame_j}, color_weight, terms_.color_loss,
+          LossScope::kPerResidual);
     }
   }
   return problem;
@@ -284,6 +320,11 @@ std::string BundleProblem::Serialize() const {
   w.F64(terms_.dense.min_normal_dot);
   w.F64(terms_.dense.max_depth_difference);
   w.Le<int32_t>(terms_.dense_pixel_stride);
+  w.Le<uint8_t>(terms_.sparse_noise_aware ? 1 : 0);
+  w.F64(terms_.sparse_noise.axial_sigma_at_1m);
+  w.F64(terms_.sparse_noise.lateral_sigma_at_1m);
+  w.F64(terms_.sparse_noise.min_sigma);
+  w.Le<uint8_t>(terms_.normalize_terms ? 1 : 0);
   w.Le<uint64_t>(sparse_.size());
   for (const SparseCorrespondence& c : sparse_) {
     w.Le<int32_t>(c.frame_i);
@@ -337,9 +378,9 @@ StatusOr<BundleProblem> BundleProblem::Deserialize(const std::string& bytes,
   }
   uint32_t version = 0;
   BUNDLE_RETURN_IF_ERROR(r.Le("version", &version));
-  if (version != kVersion) {
+  if (version != 1 && version != kVersion) {
     return DataError(source + ": version " + std::to_string(version) +
-                     " not supported (this build reads version " +
+                     " not supported (this build reads versions 1 to " +
                      std::to_string(kVersion) + ")");
   }
   BundleProblem problem;
@@ -377,6 +418,19 @@ StatusOr<BundleProblem> BundleProblem::Deserialize(const std::string& bytes,
   int32_t stride = 1;
   BUNDLE_RETURN_IF_ERROR(r.Le("dense_pixel_stride", &stride));
   t.dense_pixel_stride = stride;
+  if (version >= 2) {
+    uint8_t flag = 0;
+    BUNDLE_RETURN_IF_ERROR(r.Le("sparse_noise_aware", &flag));
+    t.sparse_noise_aware = flag != 0;
+    BUNDLE_RETURN_IF_ERROR(r.F64("sparse_noise axial_sigma_at_1m",
+                                 &t.sparse_noise.axial_sigma_at_1m));
+    BUNDLE_RETURN_IF_ERROR(r.F64("sparse_noise lateral_sigma_at_1m",
+                                 &t.sparse_noise.lateral_sigma_at_1m));
+    BUNDLE_RETURN_IF_ERROR(
+        r.F64("sparse_noise min_sigma", &t.sparse_noise.min_sigma));
+    BUNDLE_RETURN_IF_ERROR(r.Le("normalize_terms", &flag));
+    t.normalize_terms = flag != 0;
+  }
   uint64_t num_sparse = 0;
   BUNDLE_RETURN_IF_ERROR(r.Le("num_sparse", &num_sparse));
   BUNDLE_RETURN_IF_ERROR(r.Count("sparse correspondences", num_sparse, 56));

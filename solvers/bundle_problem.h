@@ -17,12 +17,14 @@
 // doubles and floats as IEEE-754 bit patterns (so a round trip is
 // bit-exact):
 //   char[8]  magic "BNDLPROB"
-//   u32      version (= 1)
+//   u32      version (= 2; version 1, without the v2 fields, is read too)
 //   u32      num_poses;  per pose: f64[7] qx qy qz qw tx ty tz, u8 constant
 //   terms:   f64 sparse_weight, depth_weight, colour_weight;
 //            3 x (u32 loss type 0 l2 1 huber 2 cauchy 3 tukey, f64 scale)
 //            for sparse, depth, colour; f64 dense max_distance,
-//            min_normal_dot, max_depth_difference; i32 dense_pixel_stride
+//            min_normal_dot, max_depth_difference; i32 dense_pixel_stride;
+//            v2: u8 sparse_noise_aware, f64 axial_sigma_at_1m,
+//            lateral_sigma_at_1m, min_sigma, u8 normalize_terms
 //   u64      num_sparse;  per: i32 frame_i, i32 frame_j, f64[3] point_in_cam_i,
 //            f64[3] point_in_cam_j
 //   u32      num_dense_frames (0 or num_poses);  per frame: i32 width,
@@ -47,6 +49,7 @@
 #include "libbundle/geometry/pose.h"
 #include "libbundle/util/status.h"
 #include "residuals/dense_residual_options.h"
+#include "residuals/noise_aware_keypoint_residual.h"
 #include "solvers/block_sparse_matrix.h"
 #include "solvers/nlls_problem.h"
 #include "solvers/robust_loss.h"
@@ -82,6 +85,18 @@ struct BundleTermOptions {
   DenseResidualOptions dense;
   // Use every k-th pixel of frame j (1 = all).
   int dense_pixel_stride = 1;
+  // Sparse residuals whitened by the depth-sensor noise of their keypoints
+  // (residuals/noise_aware_keypoint_residual.h; dimensionless, the sqrt
+  // information taken at the poses when BuildNllsProblem runs); false: the
+  // plain world-frame difference in metres.
+  bool sparse_noise_aware = false;
+  KeypointNoiseModel sparse_noise;
+  // Divide each term's weight by its number of residual rows (3 per sparse
+  // correspondence, 1 per dense pixel), so a weight is that of the term's
+  // mean squared residual and adding pixels or matches does not re-weight
+  // the energy (the weight is then 1 / sigma^2 of one row); false: weights
+  // apply per row (BundleFusion).
+  bool normalize_terms = false;
 
   // Message names the key, e.g. "bundle.depth_weight = -1; must be >= 0".
   bool Validate(std::string* error) const;

@@ -37,6 +37,9 @@ TEST(BundleProblem, FileRoundTripIsBitExact) {
   problem.terms().depth_loss = {LossType::kHuber, 0.05};
   problem.terms().color_weight = 0.25;
   problem.terms().dense_pixel_stride = 2;
+  problem.terms().sparse_noise_aware = true;
+  problem.terms().sparse_noise.axial_sigma_at_1m = 0.003;
+  problem.terms().normalize_terms = true;
   problem.SetConstant(2, true);
   testing::ScopedTempDir dir;
   ASSERT_TRUE(problem.Write(dir.File("problem.bin")).ok());
@@ -50,6 +53,9 @@ TEST(BundleProblem, FileRoundTripIsBitExact) {
   EXPECT_EQ(read->sparse().size(), problem.sparse().size());
   EXPECT_EQ(read->terms().depth_loss.type, LossType::kHuber);
   EXPECT_EQ(read->terms().color_weight, 0.25);
+  EXPECT_TRUE(read->terms().sparse_noise_aware);
+  EXPECT_EQ(read->terms().sparse_noise.axial_sigma_at_1m, 0.003);
+  EXPECT_TRUE(read->terms().normalize_terms);
   // NaN gradients on the border survive bit for bit.
   const DenseFrame& a = problem.dense_frames()[1];
   const DenseFrame& b = read->dense_frames()[1];
@@ -66,6 +72,51 @@ TEST(BundleProblem, FileRoundTripIsBitExact) {
   ASSERT_TRUE(problem.Linearize(1, &x));
   ASSERT_TRUE(read->Linearize(1, &y));
   EXPECT_EQ(x.cost, y.cost);
+}
+
+// Normalised terms: the cost is each term's weighted mean, so repeating
+// every correspondence and dense pair leaves it unchanged; per-row weights
+// double it.
+TEST(BundleProblem, NormalizedTermsDoNotDependOnTheResidualCount) {
+  testing::SyntheticBundle bundle = SmallDenseBundle();
+  BundleProblem& once = bundle.problem;
+  once.terms().color_weight = 0.25;
+  BundleProblem twice = once;
+  const std::vector<SparseCorrespondence> sparse = twice.sparse();
+  twice.sparse().insert(twice.sparse().end(), sparse.begin(), sparse.end());
+  const std::vector<DensePair> pairs = twice.dense_pairs();
+  twice.dense_pairs().insert(twice.dense_pairs().end(), pairs.begin(),
+                             pairs.end());
+  BundleProblem::Linearization a;
+  BundleProblem::Linearization b;
+  ASSERT_TRUE(once.Linearize(1, &a));
+  ASSERT_TRUE(twice.Linearize(1, &b));
+  ASSERT_GT(a.cost, 0.0);
+  EXPECT_NEAR(b.cost, 2.0 * a.cost, 1e-9 * a.cost);
+  once.terms().normalize_terms = true;
+  twice.terms().normalize_terms = true;
+  ASSERT_TRUE(once.Linearize(1, &a));
+  ASSERT_TRUE(twice.Linearize(1, &b));
+  EXPECT_NEAR(b.cost, a.cost, 1e-9 * a.cost);
+}
+
+// Noise-aware sparse residuals: the same minimiser at the truth (zero
+// residual), a cost in standard deviations elsewhere.
+TEST(BundleProblem, NoiseAwareSparseCostIsWhitened) {
+  testing::SyntheticBundle bundle = SmallDenseBundle();
+  BundleProblem& problem = bundle.problem;
+  problem.dense_pairs().clear();
+  BundleProblem::Linearization plain;
+  ASSERT_TRUE(problem.Linearize(1, &plain));
+  problem.terms().sparse_noise_aware = true;
+  BundleProblem::Linearization whitened;
+  ASSERT_TRUE(problem.Linearize(1, &whitened));
+  // Millimetre errors become errors of about one sigma: larger costs.
+  EXPECT_GT(whitened.cost, 10.0 * plain.cost);
+  const Status status = problem.Validate();
+  EXPECT_TRUE(status.ok()) << status.ToString();
+  problem.terms().sparse_noise.min_sigma = -1.0;
+  EXPECT_FALSE(problem.Validate().ok());
 }
 
 TEST(BundleProblem, TruncatedOrCorruptFilesFailWithTheOffset) {
