@@ -148,6 +148,10 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
       refine.Get("min_valid_fraction", &b.refine.min_valid_fraction));
   BUNDLE_RETURN_IF_ERROR(
       refine.Get("max_pose_change", &b.refine.max_pose_change));
+  BUNDLE_RETURN_IF_ERROR(
+      refine.Get("dense_level_widths", &b.refine.dense_level_widths));
+  BUNDLE_RETURN_IF_ERROR(
+      refine.Get("dense_level_strides", &b.refine.dense_level_strides));
 
   const ConfigSection tsdf = config->Section("tsdf");
   TsdfOptions& t = options->tsdf;

@@ -102,6 +102,25 @@ bool RefineOptions::Validate(const std::string& prefix,
     return ValidationError(error, prefix + ".max_view_angle_deg",
                            max_view_angle_deg, "must be in (0, 180]");
   }
+  for (size_t k = 0; k < dense_level_widths.size(); ++k) {
+    const int width = dense_level_widths[k];
+    const int previous = k == 0 ? 2 : dense_level_widths[k - 1];
+    if (width <= previous) {
+      return ValidationError(
+          error, prefix + ".dense_level_widths[" + std::to_string(k) + "]",
+          width,
+          k == 0 ? "must be >= 3"
+                 : "must be larger than the level before (" +
+                       std::to_string(previous) + ")");
+    }
+  }
+  for (size_t k = 0; k < dense_level_strides.size(); ++k) {
+    if (dense_level_strides[k] < 1) {
+      return ValidationError(
+          error, prefix + ".dense_level_strides[" + std::to_string(k) + "]",
+          dense_level_strides[k], "must be >= 1");
+    }
+  }
   return Fraction(min_valid_fraction, prefix + ".min_valid_fraction", error) &&
          Positive(max_pose_change, prefix + ".max_pose_change", error);
 }
@@ -141,8 +160,18 @@ bool BundlingOptions::Validate(std::string* error) const {
       !icp.Validate(error, "bundling.icp")) {
     return false;
   }
-  return local.Validate("local", error) && global.Validate("global", error) &&
-         refine.Validate("refine", error);
+  if (!local.Validate("local", error) || !global.Validate("global", error) ||
+      !refine.Validate("refine", error)) {
+    return false;
+  }
+  const int cache_width = front_end.frames.dense.width;
+  if (!refine.dense_level_widths.empty() &&
+      refine.dense_level_widths[0] != cache_width) {
+    return ValidationError(
+        error, "refine.dense_level_widths[0]", refine.dense_level_widths[0],
+        "must be frames.dense.width (" + std::to_string(cache_width) + ")");
+  }
+  return true;
 }
 
 }  // namespace bundle

@@ -70,6 +70,20 @@ struct RefineOptions {
   // The refinement is rejected (poses kept from propagation) when a frame
   // moves more than this from its propagated pose (metres).
   double max_pose_change = 0.1;
+  // Coarse-to-fine dense levels: widths of the dense caches, coarsest first
+  // and strictly increasing; heights keep the aspect of frames.dense. The
+  // first must be frames.dense.width (the cache the earlier stages built);
+  // a finer level's caches are built when it starts, from frames re-read
+  // from the sequence (depth-time compensated with the poses of the level
+  // before) and dropped after it, so one level's caches are held at a time.
+  // Each level is one solve (refine.solver: until the relative cost change
+  // is below solver.function_tolerance or solver.max_iterations). The dense
+  // pairs are chosen once, at the first level. Empty: frames.dense.width
+  // alone.
+  std::vector<int> dense_level_widths;
+  // Pixel stride of level k (the last entry repeats; empty:
+  // terms.dense_pixel_stride), so finer levels can keep the residual count.
+  std::vector<int> dense_level_strides;
 
   bool Validate(const std::string& prefix, std::string* error) const;
 };

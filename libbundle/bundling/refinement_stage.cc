@@ -1,6 +1,7 @@
 #include "libbundle/bundling/refinement_stage.h"
 
 #include <algorithm>
+#include <cmath>
 #include <set>
 #include <string>
 #include <utility>
@@ -8,6 +9,8 @@
 #include "libbundle/bundling/internal/frame_links.h"
 #include "libbundle/bundling/level_solve.h"
 #include "libbundle/correspondences/correspondence_filter.h"
+#include "libbundle/frames/depth_timing.h"
+#include "libbundle/frames/frame.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/string_util.h"
 #include "solvers/solver.h"
@@ -91,6 +94,80 @@ RefinementProblem BuildProblem(const std::vector<ChunkResult>& chunks,
   return r;
 }
 
+// One dense level: cache size and pixel stride.
+struct DenseLevel {
+  int width = 0;
+  int height = 0;
+  int stride = 1;
+};
+
+std::vector<DenseLevel> DenseLevels(const BundlingOptions& options) {
+  const RefineOptions& refine = options.refine;
+  const DenseCacheOptions& cache = options.front_end.frames.dense;
+  std::vector<int> widths = refine.dense_level_widths;
+  if (widths.empty()) widths = {cache.width};
+  std::vector<DenseLevel> levels;
+  for (size_t k = 0; k < widths.size(); ++k) {
+    DenseLevel level;
+    level.width = widths[k];
+    level.height =
+        k == 0 ? cache.height
+               : static_cast<int>(std::lround(static_cast<double>(widths[k]) *
+                                              cache.height / cache.width));
+    const std::vector<int>& strides = refine.dense_level_strides;
+    level.stride = strides.empty() ? refine.terms.dense_pixel_stride
+                                   : strides[std::min(k, strides.size() - 1)];
+    levels.push_back(level);
+  }
+  return levels;
+}
+
+// The caches of `frames` (sequence indices) at `level`, re-read from
+// `reader` and moved to their colour time with `poses` (sequence frames).
+// An error names the frame.
+Status BuildLevelCaches(const SequenceReader& reader,
+                        const FrameOptions& frame_options,
+                        const DenseLevel& level, const std::vector<int>& frames,
+                        const std::vector<std::optional<Pose3d>>& poses,
+                        int num_threads, std::vector<DenseFrame>* caches) {
+  std::vector<FrameTimestamps> stamps(poses.size());
+  for (size_t f = 0; f < poses.size(); ++f) {
+    stamps[f] = {reader.Frame(static_cast<int>(f)).timestamp,
+                 reader.Frame(static_cast<int>(f)).depth_timestamp};
+  }
+  const std::vector<std::optional<Pose3d>> color_from_depth =
+      EstimateColorFromDepth(stamps, poses, frame_options.depth_timing);
+  caches->assign(frames.size(), DenseFrame());
+  std::vector<Status> errors(frames.size());
+  ParallelFor(
+      0, static_cast<int64_t>(frames.size()), num_threads, [&](int64_t k) {
+        const int f = frames[k];
+        StatusOr<RgbdFrame> rgbd = reader.ReadFrame(f);
+        if (!rgbd.ok()) {
+          errors[k] = rgbd.status();
+          return;
+        }
+        StatusOr<DenseFrame> dense =
+            BuildDenseFrameAt(rgbd->color, rgbd->depth, reader.info().camera,
+                              frame_options, level.width, level.height);
+        if (!dense.ok()) {
+          errors[k] = dense.status();
+          return;
+        }
+        (*caches)[k] = color_from_depth[f]
+                           ? WarpDenseFrame(*dense, *color_from_depth[f],
+                                            frame_options.depth_timing)
+                           : std::move(*dense);
+      });
+  for (size_t k = 0; k < frames.size(); ++k) {
+    if (!errors[k].ok()) {
+      return Status(errors[k].code(), "frame " + std::to_string(frames[k]) +
+                                          ": " + errors[k].message());
+    }
+  }
+  return Status::Ok();
+}
+
 }  // namespace
 
 LevelSummary RefinementStage::Run(
@@ -133,11 +210,50 @@ LevelSummary RefinementStage::Run(
           {candidate_list[c].first, candidate_list[c].second});
     }
   }
-  problem.terms() = refine.terms;
   SolverOptions solver = refine.solver;
   solver.num_threads = num_threads_;
-  NllsProblem nlls = problem.BuildNllsProblem();
-  summary.solves.push_back(Solve(solver, &nlls));
+  const std::vector<DenseLevel> levels = DenseLevels(options_);
+  std::string level_note;
+  for (size_t k = 0; k < levels.size(); ++k) {
+    const DenseLevel& level = levels[k];
+    if (k > 0) {
+      if (reader_ == nullptr) {
+        level_note = "; dense levels from " + std::to_string(level.width) +
+                     " px wide skipped (no sequence to re-read)";
+        break;
+      }
+      std::vector<std::optional<Pose3d>> current(poses->size());
+      for (size_t q = 0; q < r.from_problem.size(); ++q) {
+        current[r.from_problem[q]] = problem.pose(static_cast<int>(q));
+      }
+      problem.dense_frames().clear();  // one level's caches at a time
+      std::vector<DenseFrame> caches;
+      const Status built =
+          BuildLevelCaches(*reader_, options_.front_end.frames, level,
+                           r.from_problem, current, num_threads_, &caches);
+      if (!built.ok()) {
+        // The poses of the levels solved so far stand, without dense terms
+        // for the residual check below.
+        problem.dense_pairs().clear();
+        level_note = "; dense level " + std::to_string(level.width) + "x" +
+                     std::to_string(level.height) +
+                     " skipped: " + built.message();
+        break;
+      }
+      problem.dense_frames() = std::move(caches);
+    }
+    problem.terms() = refine.terms;
+    problem.terms().dense_pixel_stride = level.stride;
+    // Gradients are per pixel of the level: the same image gradient is
+    // (width / first width) times smaller, its squared residual that
+    // factor squared.
+    const double scale =
+        static_cast<double>(level.width) / static_cast<double>(levels[0].width);
+    problem.terms().color_weight *= scale * scale;
+    NllsProblem nlls = problem.BuildNllsProblem();
+    summary.solves.push_back(Solve(solver, &nlls));
+    if (!summary.solves.back().IsSolutionUsable()) break;
+  }
   summary.num_poses = problem.NumPoses();
   summary.num_sparse = static_cast<int>(problem.sparse().size());
   summary.num_dense_pairs = static_cast<int>(problem.dense_pairs().size());
@@ -166,7 +282,8 @@ LevelSummary RefinementStage::Run(
   for (size_t q = 0; q < r.from_problem.size(); ++q) {
     (*poses)[r.from_problem[q]] = problem.pose(static_cast<int>(q));
   }
-  summary.message = "largest pose change " + FormatDouble(max_change, 3) + " m";
+  summary.message =
+      "largest pose change " + FormatDouble(max_change, 3) + " m" + level_note;
   return summary;
 }
 

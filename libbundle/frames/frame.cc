@@ -170,4 +170,19 @@ DenseFrame BuildDenseFrame(const FrameImages& images,
   return dense;
 }
 
+StatusOr<DenseFrame> BuildDenseFrameAt(const cv::Mat& color,
+                                       const cv::Mat& depth,
+                                       const CameraIntrinsics& camera,
+                                       const FrameOptions& options, int width,
+                                       int height) {
+  FrameOptions at = options;
+  at.pyramid_levels = 1;
+  at.num_threads = 1;
+  at.dense.width = width;
+  at.dense.height = height;
+  StatusOr<FrameImages> images = PreprocessFrame(color, depth, camera, at);
+  if (!images.ok()) return images.status();
+  return BuildDenseFrame(*images, at.dense);
+}
+
 }  // namespace bundle

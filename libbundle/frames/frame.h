@@ -133,6 +133,16 @@ StatusOr<FrameImages> PreprocessFrame(const cv::Mat& color,
 DenseFrame BuildDenseFrame(const FrameImages& images,
                            const DenseCacheOptions& options);
 
+// The dense cache of a colour/depth pair (as PreprocessFrame takes them) at
+// width x height, the other cache options from options.dense: what the
+// front end would have cached at that size. Without pyramids (one
+// preprocessing, single-threaded). PreprocessFrame's errors.
+StatusOr<DenseFrame> BuildDenseFrameAt(const cv::Mat& color,
+                                       const cv::Mat& depth,
+                                       const CameraIntrinsics& camera,
+                                       const FrameOptions& options, int width,
+                                       int height);
+
 }  // namespace bundle
 
 #endif  // LIBBUNDLE_FRAMES_FRAME_H_

@@ -61,6 +61,31 @@ TEST(BundlingOptions, MessagesNameTheKey) {
       << error;
 
   options = BundlingOptions();
+  options.refine.dense_level_widths = {80, 160, 160};
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error.rfind("refine.dense_level_widths[2] = 160; must be larger "
+                        "than the level before (160)",
+                        0),
+            0u)
+      << error;
+  options.refine.dense_level_widths = {160, 320};
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error.rfind("refine.dense_level_widths[0] = 160; must be "
+                        "frames.dense.width (80)",
+                        0),
+            0u)
+      << error;
+  options.refine.dense_level_widths = {80, 160};
+  options.refine.dense_level_strides = {2, 0};
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error.rfind("refine.dense_level_strides[1] = 0", 0), 0u) << error;
+  options.refine.terms.sparse_noise.lateral_sigma_at_1m = 0.0;
+  options.refine.dense_level_strides = {2, 4};
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error.rfind("refine.sparse_noise.lateral_sigma_at_1m = 0", 0), 0u)
+      << error;
+
+  options = BundlingOptions();
   options.front_end.filters.min_num_matches = 0;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_NE(error.find("filters."), std::string::npos) << error;

@@ -75,6 +75,38 @@ TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
   EXPECT_LT(before, 0.002);
 }
 
+// Coarse to fine: one solve per level, the finer caches re-read from the
+// sequence at their own size; without a sequence the finer levels are
+// skipped and the summary says so.
+TEST(RefinementStage, SolvesEachDenseLevelCoarseToFine) {
+  const std::unique_ptr<SyntheticSequence> sequence =
+      testing::SmallSyntheticSequence(21, /*noise=*/true);
+  BundlingOptions options = testing::SmallBundlingOptions();
+  options.refine.dense_level_widths = {80, 160};
+  options.refine.dense_level_strides = {2, 4};
+  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput without_reader = in;
+  const LevelSummary summary =
+      RefinementStage(options, 2, sequence.get())
+          .Run(in.chunks, in.global, &in.dense, &in.poses);
+  EXPECT_TRUE(summary.applied) << summary.message;
+  ASSERT_EQ(summary.solves.size(), 2u);
+  EXPECT_TRUE(summary.solves[1].IsSolutionUsable());
+  EXPECT_EQ(summary.message.find("skipped"), std::string::npos)
+      << summary.message;
+  EXPECT_LT(Rmse(*sequence, in.poses), 0.002);
+
+  const LevelSummary coarse =
+      RefinementStage(options, 2)
+          .Run(without_reader.chunks, without_reader.global,
+               &without_reader.dense, &without_reader.poses);
+  EXPECT_TRUE(coarse.applied) << coarse.message;
+  EXPECT_EQ(coarse.solves.size(), 1u);
+  EXPECT_NE(coarse.message.find("dense levels from 160 px wide skipped"),
+            std::string::npos)
+      << coarse.message;
+}
+
 TEST(RefinementStage, KeepsThePosesWhenDisabledOrRejected) {
   const std::unique_ptr<SyntheticSequence> sequence =
       testing::SmallSyntheticSequence(21, /*noise=*/true);
