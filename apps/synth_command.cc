@@ -22,6 +22,7 @@ struct SynthArgs {
   std::string noise = "kinect";
   std::string camera = "primesense_default";
   int motion_blur = 1;
+  std::string speed = "fast";
   bool no_mesh = false;
   int threads = 0;
   bool quiet = false;
@@ -45,6 +46,13 @@ Status RunSynth(const SynthArgs& args) {
     return InvalidArgument("--camera: " + camera.status().message());
   }
   options.camera = *camera;
+  if (args.speed == "handheld") {
+    options.max_speed_m_s = 0.5;
+    options.max_rate_deg_s = 60.0;
+  } else if (args.speed != "fast") {
+    return InvalidArgument("--speed = '" + args.speed +
+                           "'; must be one of fast, handheld");
+  }
   options.num_frames = args.frames;
   options.seed = args.seed;
   options.num_threads = args.threads;
@@ -62,7 +70,11 @@ Status RunSynth(const SynthArgs& args) {
     std::cout << "bundlekit synth: wrote " << options.num_frames
               << " frames of " << args.scene << "/" << args.trajectory
               << " (seed " << args.seed << ", noise " << args.noise << ") to "
-              << args.out << " in " << timer.ElapsedSeconds() << " s\n";
+              << args.out << " in " << timer.ElapsedSeconds() << " s; peak "
+              << (*sequence)->speed().peak_m_s << " m/s, "
+              << (*sequence)->speed().peak_deg_s << " deg/s (mean "
+              << (*sequence)->speed().mean_m_s << " m/s, "
+              << (*sequence)->speed().mean_deg_s << " deg/s)\n";
   }
   return Status::Ok();
 }
@@ -91,6 +103,11 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--camera", args->camera,
                   "Camera preset or YAML; its distortion (e.g. tum_fr1) is "
                   "applied to the colour images")
+      ->capture_default_str();
+  sub->add_option("--speed", args->speed,
+                  "fast (the presets' own motion, a robustness case) | "
+                  "handheld (base motion slowed to <= 0.5 m/s and <= 60 "
+                  "deg/s peak, as TUM fr1)")
       ->capture_default_str();
   sub->add_option("--motion-blur", args->motion_blur,
                   "Colour sub-frame samples (1 = no motion blur)")

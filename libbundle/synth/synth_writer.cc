@@ -42,12 +42,18 @@ std::string SceneDescriptionJson(const SyntheticSequence& sequence) {
   ordered_json j;
   j["generator"] = "bundlekit synth";
   j["scene"] = ScenePresetName(o.scene);
-  j["trajectory"] = {
-      {"preset", TrajectoryPresetName(o.trajectory.preset)},
-      {"duration_s", sequence.trajectory().options().duration_s},
-      {"shake_translation_m", o.trajectory.shake_translation_m},
-      {"shake_rotation_deg", o.trajectory.shake_rotation_deg},
-      {"fast_peak_rate_deg_s", o.trajectory.fast_peak_rate_deg_s}};
+  j["trajectory"] = {{"preset", TrajectoryPresetName(o.trajectory.preset)},
+                     {"duration_s", sequence.trajectory().options().duration_s},
+                     {"shake_translation_m", o.trajectory.shake_translation_m},
+                     {"shake_rotation_deg", o.trajectory.shake_rotation_deg},
+                     {"fast_peak_rate_deg_s",
+                      sequence.trajectory().options().fast_peak_rate_deg_s},
+                     {"max_speed_m_s", o.max_speed_m_s},
+                     {"max_rate_deg_s", o.max_rate_deg_s},
+                     {"peak_speed_m_s", sequence.speed().peak_m_s},
+                     {"mean_speed_m_s", sequence.speed().mean_m_s},
+                     {"peak_rate_deg_s", sequence.speed().peak_deg_s},
+                     {"mean_rate_deg_s", sequence.speed().mean_deg_s}};
   j["num_frames"] = o.num_frames;
   j["seed"] = o.seed;
   j["fps"] = o.fps;

@@ -51,6 +51,12 @@ bool SyntheticSequenceOptions::Validate(std::string* error) const {
     msg << "synth." << child;
   } else if (!sensor.Validate(&child)) {
     msg << "synth." << child;
+  } else if (!(max_speed_m_s >= 0.0 && std::isfinite(max_speed_m_s))) {
+    msg << "synth.max_speed_m_s = " << max_speed_m_s
+        << "; must be >= 0 (0 = no limit)";
+  } else if (!(max_rate_deg_s >= 0.0 && std::isfinite(max_rate_deg_s))) {
+    msg << "synth.max_rate_deg_s = " << max_rate_deg_s
+        << "; must be >= 0 (0 = no limit)";
   } else if (!(trajectory.duration_s >= 0.0)) {
     msg << "synth.trajectory.duration_s = " << trajectory.duration_s
         << "; must be >= 0 (0 = the sequence's length)";
@@ -83,6 +89,27 @@ SyntheticSequence::SyntheticSequence(const SyntheticSequenceOptions& options)
   trajectory.seed = internal::HashCombine(options.seed, 0x7a7ULL);
   trajectory_ =
       std::make_unique<SyntheticTrajectory>(scene_->anchors, trajectory);
+  const double span_s = std::max(1, options.num_frames - 1) / options.fps;
+  speed_ = MeasureSpeed(*trajectory_, 0.0, span_s);
+  // Slow the base motion until the peaks are within the limits (the shake
+  // does not slow, so a few rounds; a limit below the shake's own speed is
+  // met as closely as 30 rounds get).
+  for (int round = 0; round < 30; ++round) {
+    double factor = 1.0;
+    if (options.max_speed_m_s > 0.0) {
+      factor = std::max(factor, speed_.peak_m_s / options.max_speed_m_s);
+    }
+    if (options.max_rate_deg_s > 0.0) {
+      factor = std::max(factor, speed_.peak_deg_s / options.max_rate_deg_s);
+    }
+    if (factor <= 1.0) break;
+    factor = std::min(factor * 1.02, 4.0);
+    trajectory.duration_s *= factor;
+    trajectory.fast_peak_rate_deg_s /= factor;
+    trajectory_ =
+        std::make_unique<SyntheticTrajectory>(scene_->anchors, trajectory);
+    speed_ = MeasureSpeed(*trajectory_, 0.0, span_s);
+  }
 
   const std::string name = ScenePresetName(options.scene) + "/" +
                            TrajectoryPresetName(trajectory.preset) + "/seed" +

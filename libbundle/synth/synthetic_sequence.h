@@ -47,6 +47,14 @@ struct SyntheticSequenceOptions {
   // sequence's length, (num_frames - 1) / fps (the loop closes on the last
   // frame).
   TrajectoryOptions trajectory;
+  // Speed limits over the sequence (0 = none): the base motion is slowed
+  // (trajectory.duration_s stretched beyond the sequence, so a loop covers
+  // only part of its orbit; the fast preset's swing rate lowered) until the
+  // peak camera speed, shake included, is within both. Hand-held, as TUM
+  // fr1: 0.5 m/s and 60 deg/s. Today's presets without limits move far
+  // faster (loop of 300 frames: ~2.4 m/s).
+  double max_speed_m_s = 0.0;   // metres per second
+  double max_rate_deg_s = 0.0;  // degrees per second
   int num_frames = 90;
   // Seeds the textures, the shake and the sensor noise.
   uint64_t seed = 0;
@@ -107,6 +115,8 @@ class SyntheticSequence : public SequenceReader {
   const Scene& scene() const { return *scene_; }
   const Renderer& renderer() const { return *renderer_; }
   const SyntheticTrajectory& trajectory() const { return *trajectory_; }
+  // Speeds of trajectory() over the frames' time span.
+  const TrajectorySpeed& speed() const { return speed_; }
   // Colour camera (may be distorted) and the pinhole depth camera.
   const CameraIntrinsics& color_camera() const { return options_.camera; }
   CameraIntrinsics depth_camera() const {
@@ -120,6 +130,7 @@ class SyntheticSequence : public SequenceReader {
   std::unique_ptr<Scene> scene_;
   std::unique_ptr<Renderer> renderer_;
   std::unique_ptr<SyntheticTrajectory> trajectory_;
+  TrajectorySpeed speed_;
   SequenceInfo info_;
   std::vector<FrameInfo> frames_;
 };

@@ -1,5 +1,6 @@
 #include "libbundle/synth/trajectory.h"
 
+#include <algorithm>
 #include <cmath>
 #include <sstream>
 
@@ -172,6 +173,31 @@ Pose3d SyntheticTrajectory::WorldFromCam(double t) const {
   world_from_cam = world_from_cam *
                    RotationAboutCamAxes(Shake(3, t), Shake(4, t), Shake(5, t));
   return Pose3d(world_from_cam, eye);
+}
+
+TrajectorySpeed MeasureSpeed(const SyntheticTrajectory& trajectory, double t0,
+                             double t1, double step_s) {
+  TrajectorySpeed speed;
+  const int steps =
+      std::max(1, static_cast<int>(std::ceil((t1 - t0) / step_s)));
+  const double dt = (t1 - t0) / steps;
+  if (!(dt > 0.0)) return speed;
+  Pose3d previous = trajectory.WorldFromCam(t0);
+  for (int k = 1; k <= steps; ++k) {
+    const Pose3d current = trajectory.WorldFromCam(t0 + k * dt);
+    const double m_s =
+        (current.translation() - previous.translation()).norm() / dt;
+    const double deg_s =
+        Eigen::AngleAxisd(previous.rotation().inverse() * current.rotation())
+            .angle() /
+        kDegToRad / dt;
+    speed.peak_m_s = std::max(speed.peak_m_s, m_s);
+    speed.peak_deg_s = std::max(speed.peak_deg_s, deg_s);
+    speed.mean_m_s += m_s / steps;
+    speed.mean_deg_s += deg_s / steps;
+    previous = current;
+  }
+  return speed;
 }
 
 }  // namespace bundle

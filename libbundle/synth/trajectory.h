@@ -73,6 +73,17 @@ class SyntheticTrajectory {
   Sinusoid shake_[6][3];
 };
 
+// Speeds of a trajectory over [t0, t1] from poses sampled every step_s
+// (finite differences between consecutive samples).
+struct TrajectorySpeed {
+  double peak_m_s = 0.0;  // camera centre, metres per second
+  double mean_m_s = 0.0;
+  double peak_deg_s = 0.0;  // rotation angle rate, degrees per second
+  double mean_deg_s = 0.0;
+};
+TrajectorySpeed MeasureSpeed(const SyntheticTrajectory& trajectory, double t0,
+                             double t1, double step_s = 1.0 / 240.0);
+
 // Camera rotation (world_from_cam) looking from `eye` at `target` with world
 // +z up: camera x right, y down, z forward.
 Matrix3d LookAtRotation(const Vector3d& eye, const Vector3d& target);

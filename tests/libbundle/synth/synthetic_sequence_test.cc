@@ -312,6 +312,47 @@ TEST(SyntheticSequence, GtMeshCoversTheScene) {
   EXPECT_NEAR(box.max().z(), 2.5f, 1e-4f);
 }
 
+// Hand-held limits: every preset of 300 frames is slowed to within them,
+// while without limits the loop and the fast swing exceed them (the
+// robustness cases stay as they were).
+TEST(SyntheticSequence, SpeedLimitsSlowEveryPreset) {
+  for (TrajectoryPreset preset :
+       {TrajectoryPreset::kLoop, TrajectoryPreset::kSweep,
+        TrajectoryPreset::kFast}) {
+    SyntheticSequenceOptions options;
+    options.num_frames = 300;
+    options.camera = options.camera.Scaled(80, 60);
+    options.trajectory.preset = preset;
+    StatusOr<std::unique_ptr<SyntheticSequence>> fast =
+        SyntheticSequence::Create(options);
+    ASSERT_TRUE(fast.ok()) << fast.status().message();
+    options.max_speed_m_s = 0.5;
+    options.max_rate_deg_s = 60.0;
+    StatusOr<std::unique_ptr<SyntheticSequence>> slow =
+        SyntheticSequence::Create(options);
+    ASSERT_TRUE(slow.ok()) << slow.status().message();
+    const TrajectorySpeed& s = (*slow)->speed();
+    const std::string name = TrajectoryPresetName(preset);
+    EXPECT_LE(s.peak_m_s, 0.5) << name;
+    EXPECT_LE(s.peak_deg_s, 60.0) << name;
+    EXPECT_GT(s.mean_m_s, 0.0) << name;
+    // Not slowed to a standstill: within 25 % of a limit, or untouched.
+    const TrajectorySpeed& f = (*fast)->speed();
+    const bool untouched = f.peak_m_s <= 0.5 && f.peak_deg_s <= 60.0;
+    EXPECT_TRUE(untouched || s.peak_m_s > 0.375 || s.peak_deg_s > 45.0)
+        << name << " " << s.peak_m_s << " m/s " << s.peak_deg_s << " deg/s";
+    if (preset == TrajectoryPreset::kLoop) {
+      EXPECT_GT(f.peak_m_s, 1.0) << "the fast loop moves faster";
+    }
+    // The sequence's GT is the slowed trajectory.
+    const double dt = (*slow)->Frame(1).timestamp - (*slow)->Frame(0).timestamp;
+    const double step = ((*slow)->WorldFromCam(1).translation() -
+                         (*slow)->WorldFromCam(0).translation())
+                            .norm();
+    EXPECT_LE(step / dt, 0.5 * 1.1) << name;  // timestamp jitter
+  }
+}
+
 TEST(SyntheticSequenceOptions, ValidateNamesTheKey) {
   SyntheticSequenceOptions options;
   std::string error;
@@ -332,6 +373,10 @@ TEST(SyntheticSequenceOptions, ValidateNamesTheKey) {
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error,
             "synth.depth_time_offset_s = 0.05; must be in (-0.02, 0.02)");
+  options = SyntheticSequenceOptions();
+  options.max_rate_deg_s = -1.0;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error, "synth.max_rate_deg_s = -1; must be >= 0 (0 = no limit)");
   options = SyntheticSequenceOptions();
   options.trajectory.shake_translation_m = 1.0;
   EXPECT_FALSE(options.Validate(&error));
