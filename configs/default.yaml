@@ -120,12 +120,22 @@ refine:                         # all frames, sparse + dense (beyond BF)
   solver:
     type: gauss_newton
     linear: pcg
-    max_iterations: 4
+    max_iterations: 10          # GN steps at most; each level stops earlier on
+    function_tolerance: 1.0e-4  # |dcost| / cost below this (converged)
     pcg_max_iterations: 150
-  sparse_weight: 1.0
-  depth_weight: 1.0
-  color_weight: 0.0
+  normalize_terms: true         # each weight over its term's row count: 1 / sigma^2 of one row
+  sparse_noise_aware: true      # keypoints whitened by the Kinect depth noise (residuals/noise_aware_keypoint_residual.h)
+  sparse_noise:
+    axial_sigma_at_1m: 0.0028   # m, grows with z^2 (Khoshelham & Elberink 2012 + disparity rounding)
+    lateral_sigma_at_1m: 0.002  # m, grows with z (about 1 px at 525 px focal length)
+    min_sigma: 0.0005           # m
+  sparse_weight: 1.0            # whitened keypoints: sigma units
+  depth_weight: 1.0e5           # 1 / (3.2 mm)^2 per point-to-plane metre
+  color_weight: 1.0e4           # 1 / 0.01^2 per gradient-magnitude unit at 80x60
+  dense_max_distance: 0.02      # m; association gate of the dense terms (chunk/global keep 0.15)
   dense_pixel_stride: 2
+  dense_level_widths: [80]      # coarse-to-fine dense caches, e.g. [80, 160, 320]; finer ones re-read the frames
+  dense_level_strides: [2]      # pixel stride per level (the last repeats)
   max_neighbor_offset: 8        # dense pairs j-1, j-2, j-4, j-8 + loops
   dense_chunk_pairs: true       # also every other matched chunk pair (false: less memory)
   max_view_angle_deg: 60.0

@@ -144,7 +144,8 @@ struct BundlingOptions {
   // Results do not depend on it.
   int num_threads = 0;
 
-  // Defaults of DESIGN.md: local 2 GN x 100 PCG, global 3 GN x 150 PCG.
+  // Defaults of DESIGN.md: local 2 GN x 100 PCG, global 3 GN x 150 PCG;
+  // the refinement as configs/default.yaml's refine: section.
   BundlingOptions();
 
   // Validates every field and the children; messages name the full key

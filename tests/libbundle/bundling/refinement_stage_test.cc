@@ -1,5 +1,6 @@
 #include "libbundle/bundling/refinement_stage.h"
 
+#include <cstdio>
 #include <memory>
 
 #include <gtest/gtest.h>
@@ -66,13 +67,45 @@ TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
   EXPECT_GT(summary.num_dense_pairs, 20);
   EXPECT_GT(summary.num_sparse, 0);
   ASSERT_EQ(summary.solves.size(), 1u);
-  // Measured: ATE 0.24 mm propagated -> 0.84 mm refined (the refinement's
-  // dense terms at 80x60 cost accuracy on this short exact-calibration
-  // sweep; the accuracy work re-weights them), so the bound is the size of
-  // the change, not its sign.
+  // The size of the change; its sign: NoiseAwareNormalisedTermsKeepThe-
+  // Accuracy below.
   const double after = Rmse(*sequence, in.poses);
   EXPECT_LT(after, 0.002) << before << " -> " << after;
   EXPECT_LT(before, 0.002);
+}
+
+// The refinement's default terms (noise-aware keypoints, each term
+// normalised by its row count, colour on, a 2 cm association gate) keep the
+// accuracy of the propagated poses on the 21-frame noisy sweep, where the
+// earlier per-row metre weights without colour lost it (measured: 0.236 mm
+// propagated -> 0.286 mm refined; the old terms 0.84 mm).
+TEST(RefinementStage, NoiseAwareNormalisedTermsKeepTheAccuracy) {
+  const std::unique_ptr<SyntheticSequence> sequence =
+      testing::SmallSyntheticSequence(21, /*noise=*/true);
+  BundlingOptions options = testing::SmallBundlingOptions();
+  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput old_terms_input = in;
+  const double before = Rmse(*sequence, in.poses);
+  const LevelSummary summary =
+      RefinementStage(options, 2)
+          .Run(in.chunks, in.global, &in.dense, &in.poses);
+  EXPECT_TRUE(summary.applied) << summary.message;
+  const double after = Rmse(*sequence, in.poses);
+
+  BundleTermOptions& old_terms = options.refine.terms;
+  old_terms.normalize_terms = false;
+  old_terms.sparse_noise_aware = false;
+  old_terms.depth_weight = 1.0;
+  old_terms.color_weight = 0.0;
+  old_terms.dense.max_distance = 0.15;
+  RefinementStage(options, 2)
+      .Run(old_terms_input.chunks, old_terms_input.global,
+           &old_terms_input.dense, &old_terms_input.poses);
+  const double after_old = Rmse(*sequence, old_terms_input.poses);
+  std::printf("propagated %.3f mm -> refined %.3f mm (old terms %.3f mm)\n",
+              1e3 * before, 1e3 * after, 1e3 * after_old);
+  EXPECT_LT(after, before + 0.0002) << before << " -> " << after;
+  EXPECT_LT(after, after_old);
 }
 
 // Coarse to fine: one solve per level, the finer caches re-read from the
