@@ -18,6 +18,10 @@
 # 19.12 mm (the sweep and fast bounds above predate better poses; their
 # mesh error is mostly the ATE alignment of a short trajectory: fast fused
 # at the GT poses gives 1.09 mm).
+# Tightened by the accuracy work (issue 15, noise-aware normalised
+# refinement with colour, default options): tum_fr1_xyz_300 ATE 10.13 mm,
+# RPE 4.30 mm / 0.297 deg (was 14.57 mm, 4.39 mm / 0.441 deg by the CLI).
+# The synthetic bounds stay: those cases were not re-run here.
 # The solver configs' gaps to the CHOLMOD reference are bounded by each
 # file's compare.cost_tolerance (configs/solvers), not here.
 synthetic_loop:
@@ -41,7 +45,7 @@ synthetic_fast:
 compare_synthetic_44:
   keyframe_ate_rmse_m: 0.0031
 tum_fr1_xyz_300:
-  ate_rmse_m: 0.018
-  rpe_translation_rmse_m: 0.0063
-  rpe_rotation_rmse_deg: 0.6
+  ate_rmse_m: 0.011
+  rpe_translation_rmse_m: 0.0047
+  rpe_rotation_rmse_deg: 0.33
   max_invalid_frames: 0
