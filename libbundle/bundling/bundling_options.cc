@@ -102,6 +102,25 @@ bool RefineOptions::Validate(const std::string& prefix,
     return ValidationError(error, prefix + ".max_view_angle_deg",
                            max_view_angle_deg, "must be in (0, 180]");
   }
+  for (size_t k = 0; k < dense_level_widths.size(); ++k) {
+    const int width = dense_level_widths[k];
+    const int previous = k == 0 ? 2 : dense_level_widths[k - 1];
+    if (width <= previous) {
+      return ValidationError(
+          error, prefix + ".dense_level_widths[" + std::to_string(k) + "]",
+          width,
+          k == 0 ? "must be >= 3"
+                 : "must be larger than the level before (" +
+                       std::to_string(previous) + ")");
+    }
+  }
+  for (size_t k = 0; k < dense_level_strides.size(); ++k) {
+    if (dense_level_strides[k] < 1) {
+      return ValidationError(
+          error, prefix + ".dense_level_strides[" + std::to_string(k) + "]",
+          dense_level_strides[k], "must be >= 1");
+    }
+  }
   return Fraction(min_valid_fraction, prefix + ".min_valid_fraction", error) &&
          Positive(max_pose_change, prefix + ".max_pose_change", error);
 }
@@ -109,7 +128,19 @@ bool RefineOptions::Validate(const std::string& prefix,
 BundlingOptions::BundlingOptions() {
   SetLevelDefaults(2, 100, &local.solver, &local.terms);
   SetLevelDefaults(3, 150, &global.solver, &global.terms);
-  SetLevelDefaults(4, 150, &refine.solver, &refine.terms);
+  SetLevelDefaults(10, 150, &refine.solver, &refine.terms);
+  // The refinement (issue 15): until the relative cost change is below
+  // 1e-4; noise-aware keypoints and each term normalised by its row count,
+  // weights 1 / sigma^2 of one row (keypoints in sigmas, point-to-plane
+  // 3.2 mm, gradient magnitude 0.01 at 80x60); a 2 cm association gate
+  // (the poses are within millimetres here; 0.15 m is verification's).
+  refine.solver.function_tolerance = 1e-4;
+  refine.terms.normalize_terms = true;
+  refine.terms.sparse_noise_aware = true;
+  refine.terms.sparse_weight = 1.0;
+  refine.terms.depth_weight = 1e5;
+  refine.terms.color_weight = 1e4;
+  refine.terms.dense.max_distance = 0.02;
   icp.num_levels = 2;
   icp.iterations_per_level = {10, 10};
   icp.num_threads = 1;
@@ -141,8 +172,18 @@ bool BundlingOptions::Validate(std::string* error) const {
       !icp.Validate(error, "bundling.icp")) {
     return false;
   }
-  return local.Validate("local", error) && global.Validate("global", error) &&
-         refine.Validate("refine", error);
+  if (!local.Validate("local", error) || !global.Validate("global", error) ||
+      !refine.Validate("refine", error)) {
+    return false;
+  }
+  const int cache_width = front_end.frames.dense.width;
+  if (!refine.dense_level_widths.empty() &&
+      refine.dense_level_widths[0] != cache_width) {
+    return ValidationError(
+        error, "refine.dense_level_widths[0]", refine.dense_level_widths[0],
+        "must be frames.dense.width (" + std::to_string(cache_width) + ")");
+  }
+  return true;
 }
 
 }  // namespace bundle
