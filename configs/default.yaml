@@ -134,7 +134,7 @@ refine:                         # all frames, sparse + dense (beyond BF)
   color_weight: 1.0e4           # 1 / 0.01^2 per gradient-magnitude unit at 80x60
   dense_max_distance: 0.02      # m; association gate of the dense terms (chunk/global keep 0.15)
   dense_pixel_stride: 2
-  dense_level_widths: [80]      # coarse-to-fine dense caches, e.g. [80, 160, 320]; finer ones re-read the frames
+  dense_level_widths: []        # coarse-to-fine dense caches, e.g. [80, 160, 320] (the first = frames.dense.width); [] = frames.dense alone; finer ones re-read the frames
   dense_level_strides: [2]      # pixel stride per level (the last repeats)
   max_neighbor_offset: 8        # dense pairs j-1, j-2, j-4, j-8 + loops
   dense_chunk_pairs: true       # also every other matched chunk pair (false: less memory)

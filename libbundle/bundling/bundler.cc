@@ -176,8 +176,8 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   std::vector<std::optional<Pose3d>> poses =
       PropagatePoses(chunks, *global, &result.frames);
   Timer refine_timer;
-  result.refine =
-      RefinementStage(options, threads).Run(chunks, *global, &dense, &poses);
+  result.refine = RefinementStage(options, threads, &reader)
+                      .Run(chunks, *global, &dense, &poses);
   result.times.refine_s = refine_timer.ElapsedSeconds();
 
   FinishFrames(poses, &result);
