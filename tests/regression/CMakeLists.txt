@@ -14,3 +14,5 @@ bundle_add_test(SOURCE compare_regression_test.cc
 add_dependencies(test_regression_compare_regression_test bundlekit)
 target_compile_definitions(test_regression_compare_regression_test
   PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+bundle_add_test(SOURCE sharded_regression_test.cc
+  DEPS bundle_testing_bundling Bundle::io LABELS regression TIMEOUT 900)

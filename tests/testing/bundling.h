@@ -32,6 +32,17 @@ BundlingOptions SmallBundlingOptions();
 std::vector<ChunkResult> SolveChunksAlone(const SequenceReader& reader,
                                           const BundlingOptions& options);
 
+// RunChunkStages over each chunk range of `ranges` (together every chunk of
+// the plan), each shard written to bytes and read back (chunk_shard.h), then
+// BundleChunks over all of them: a sharded run in one process.
+StatusOr<BundlingResult> BundleFromShards(
+    const SequenceReader& reader, const BundlingOptions& options,
+    const std::vector<std::pair<int, int>>& ranges);
+
+// Test failures unless `a` and `b` have the same frames, bit for bit
+// (validity, reasons, keypoint counts, poses) and the same problem sizes.
+void ExpectSameBundling(const BundlingResult& a, const BundlingResult& b);
+
 // Serves the frames of `base` (not owned), each passed through `edit` after
 // reading: blank a frame's depth, paint its colour grey, and so on. Frame
 // lists, timestamps and ground truth stay those of `base`.

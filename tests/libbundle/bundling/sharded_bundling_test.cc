@@ -11,43 +11,7 @@
 namespace bundle {
 namespace {
 
-StatusOr<BundlingResult> BundleFromShards(
-    const SequenceReader& reader, const BundlingOptions& options,
-    const std::vector<std::pair<int, int>>& ranges) {
-  const int num_frames = reader.NumFrames();
-  std::vector<ChunkResult> chunks;
-  for (const auto& [a, b] : ranges) {
-    StatusOr<std::vector<ChunkResult>> part =
-        RunChunkStages(reader, options, num_frames, a, b, {0, false});
-    if (!part.ok()) return part.status();
-    ChunkShard shard;
-    shard.total_chunks = ranges.back().second;
-    shard.first_chunk = a;
-    shard.chunks = std::move(*part);
-    StatusOr<ChunkShard> read =
-        DeserializeChunkShard(SerializeChunkShard(shard), "shard");
-    if (!read.ok()) return read.status();
-    for (ChunkResult& c : read->chunks) chunks.push_back(std::move(c));
-  }
-  return BundleChunks(reader, options, num_frames, std::move(chunks));
-}
-
-void ExpectSamePoses(const BundlingResult& a, const BundlingResult& b) {
-  ASSERT_EQ(a.frames.size(), b.frames.size());
-  for (size_t f = 0; f < a.frames.size(); ++f) {
-    ASSERT_EQ(a.frames[f].valid, b.frames[f].valid) << f;
-    EXPECT_EQ(a.frames[f].reason, b.frames[f].reason) << f;
-    EXPECT_EQ(a.frames[f].num_keypoints, b.frames[f].num_keypoints) << f;
-    EXPECT_EQ(a.frames[f].world_from_cam.translation(),
-              b.frames[f].world_from_cam.translation())
-        << f;
-    EXPECT_EQ(a.frames[f].world_from_cam.rotation().coeffs(),
-              b.frames[f].world_from_cam.rotation().coeffs())
-        << f;
-  }
-  EXPECT_EQ(a.refine.num_dense_pairs, b.refine.num_dense_pairs);
-  EXPECT_EQ(a.global.num_sparse, b.global.num_sparse);
-}
+using testing::BundleFromShards;
 
 TEST(ShardedBundling, TwoAndThreeShardsEqualTheOneProcessRun) {
   // Depth late by the synthetic default, so the overlap frames go through
@@ -62,11 +26,11 @@ TEST(ShardedBundling, TwoAndThreeShardsEqualTheOneProcessRun) {
   const StatusOr<BundlingResult> two =
       BundleFromShards(reader, options, {{0, 1}, {1, 3}});
   ASSERT_TRUE(two.ok()) << two.status().message();
-  ExpectSamePoses(*one, *two);
+  testing::ExpectSameBundling(*one, *two);
   const StatusOr<BundlingResult> three =
       BundleFromShards(reader, options, {{0, 1}, {1, 2}, {2, 3}});
   ASSERT_TRUE(three.ok()) << three.status().message();
-  ExpectSamePoses(*one, *three);
+  testing::ExpectSameBundling(*one, *three);
 }
 
 TEST(ShardedBundling, ChunksThatDoNotMatchThePlanAreRefused) {
