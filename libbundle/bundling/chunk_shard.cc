@@ -280,6 +280,9 @@ Status Get(ByteReader* r, const std::string& what, SolverSummary* s) {
         }
         uint8_t flags = 0;
         BUNDLE_RETURN_IF_ERROR(r->Le(what, &flags));
+        if (flags > 3) {
+          return r->Error(what + ": step flags " + std::to_string(flags));
+        }
         i->step_accepted = flags & 1;
         i->step_non_finite = flags & 2;
         BUNDLE_RETURN_IF_ERROR(GetInt(r, what, &i->linear_iterations));
@@ -317,6 +320,10 @@ Status Get(ByteReader* r, const std::string& what, CorrespondenceStats* s) {
     int n = 0;
     BUNDLE_RETURN_IF_ERROR(r->String(what + " stage", &stage));
     BUNDLE_RETURN_IF_ERROR(GetInt(r, what + " stage count", &n));
+    // Written in map order: a repeated or unordered stage is corrupt.
+    if (!s->rejected_at.empty() && !(s->rejected_at.rbegin()->first < stage)) {
+      return r->Error(what + ": stage '" + stage + "' out of order");
+    }
     s->rejected_at[stage] = n;
   }
   return Status::Ok();
