@@ -136,9 +136,20 @@ StatusOr<std::unique_ptr<SequenceReader>> OpenRunSequence(
   return OpenSequence(args.sequence, sequence_options);
 }
 
+// --strict: the first frame the reader failed to read fails the run.
+Status CheckStrict(const ReconstructArgs& args,
+                   const InterruptibleReader& frames,
+                   const std::string& not_written) {
+  if (!args.strict || frames.FirstFailure().ok()) return Status::Ok();
+  return Status(frames.FirstFailure().code(),
+                frames.FirstFailure().message() +
+                    " (--strict stops at the first bad frame; " + not_written +
+                    ")");
+}
+
 // --chunks A:B: the frame and chunk stages of those chunks into the shard
 // folder args.out.
-Status RunShard(const ReconstructArgs& args, const SequenceReader& frames,
+Status RunShard(const ReconstructArgs& args, const InterruptibleReader& frames,
                 const BundlingOptions& bundling, int num_frames,
                 const std::string& fingerprint, const BundlingRunOptions& run) {
   const int num_chunks =
@@ -152,6 +163,8 @@ Status RunShard(const ReconstructArgs& args, const SequenceReader& frames,
       CheckInterrupt("during the chunk stages; the shard "
                      "was not written"));
   if (!chunks.ok()) return chunks.status();
+  BUNDLE_RETURN_IF_ERROR(
+      CheckStrict(args, frames, "the shard was not written"));
   ChunkShard shard;
   shard.fingerprint = fingerprint;
   shard.total_chunks = num_chunks;
@@ -215,12 +228,7 @@ Status RunReconstruct(const ReconstructArgs& args) {
       "bundling", frames,
       "nothing was written; files already in " + args.out + " are unchanged"));
   if (!bundled.ok()) return bundled.status();
-  if (args.strict && !frames.FirstFailure().ok()) {
-    return Status(frames.FirstFailure().code(),
-                  frames.FirstFailure().message() +
-                      " (--strict stops at the first bad frame; nothing was "
-                      "written)");
-  }
+  BUNDLE_RETURN_IF_ERROR(CheckStrict(args, frames, "nothing was written"));
   const BundlingResult& result = *bundled;
   if (result.num_invalid_frames == static_cast<int>(result.frames.size())) {
     // A run without a single pose has failed: say why, write nothing.
@@ -366,13 +374,9 @@ Status RunReconstruct(const ReconstructArgs& args) {
     if (synthetic != nullptr && ate.ok() && !mesh.vertices.empty()) {
       // The estimate's world is its first frame's camera; the GT mesh is in
       // the scene's: map the mesh with the ATE alignment.
-      TriangleMesh aligned = mesh;
-      for (Vector3f& v : aligned.vertices) {
-        v = ate->gt_from_est.Apply(v.cast<double>()).cast<float>();
-      }
-      aligned.normals.clear();
       StatusOr<MeshEvalResult> m =
-          EvaluateMesh(aligned, synthetic->GtMesh(), MeshEvalOptions());
+          EvaluateMesh(AlignMesh(mesh, ate->gt_from_est), synthetic->GtMesh(),
+                       MeshEvalOptions());
       if (m.ok()) {
         eval["mesh_accuracy_m"] = ErrorStatsJson(m->accuracy);
         eval["mesh_completeness"] = m->completeness;

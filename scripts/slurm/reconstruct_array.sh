@@ -9,7 +9,10 @@
 # Logs: OUT/logs/shard-<line>.<array job>.log, OUT/logs/merge.<job>.log.
 # Resubmitting the same command after a failure runs only the shards that
 # are missing (finished ones are reused) and the merge; a sequence whose
-# OUT/report.json exists and whose shards are all there is skipped.
+# OUT/report.json exists and whose shards are all there is skipped. The
+# ids of a submission are kept in OUT/jobs.txt; submitting again while any
+# of them is still queued or running is refused (exit 2) rather than
+# running the same shards twice.
 #
 # usage: reconstruct_array.sh [OPTIONS] SEQUENCE OUT [-- ARGS...]
 #   --bundlekit PATH      binary, on a path every node sees (env BUNDLEKIT;
@@ -134,6 +137,16 @@ if [ -f "$out/plan.txt" ] && ! cmp -s "$plan" "$out/plan.txt"; then
       "vs $(paste -sd' ' "$plan")): resubmit with the same shards, config" \
       "and arguments, or use another OUT"
 fi
+# A submission still in the queue owns OUT: a second one would run its
+# shards again beside it.
+if [ -s "$out/jobs.txt" ] && command -v squeue >/dev/null; then
+  queued=$(squeue -h -j "$(tr ' ' '\n' <"$out/jobs.txt" | grep -v '^-$' |
+                          paste -sd,)" -o '%i %T' 2>/dev/null || true)
+  [ -z "$queued" ] ||
+    die "$out is being reconstructed by jobs still in the queue" \
+        "($(echo "$queued" | paste -sd';' | sed 's/;/; /g')): wait for them" \
+        "or scancel $(cat "$out/jobs.txt" | tr -d '-'), then resubmit"
+fi
 if [ "$dry_run" = 0 ]; then
   mkdir -p "$out/logs" "$out/shards"
   cp "$plan" "$out/plan.txt"
@@ -187,4 +200,5 @@ merge_id=$(run_sbatch --job-name "bk-merge-$name" "${dependency[@]}" \
   --output "$out/logs/merge.%j.log" --cpus-per-task "$merge_threads" \
   "${sbatch_args[@]}" "$here/merge.sbatch" "${job_args[@]}" "$merge_threads" \
   "${extra[@]}")
+[ "$dry_run" = 1 ] || echo "$array_id $merge_id" >"$out/jobs.txt"
 echo "$array_id $merge_id"

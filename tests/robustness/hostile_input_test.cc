@@ -320,6 +320,10 @@ class BadFramePolicy : public HostileInput {
 TEST_F(BadFramePolicy, ReconstructSkipsOrWithStrictFails) {
   ExpectRejected(Reconstruct("--strict"), 1,
                  {names_[1], "--strict stops at the first bad frame"});
+  // A shard run (--chunks) holds to the same policy.
+  ExpectRejected(Reconstruct("--strict --chunks 0:1"), 1,
+                 {names_[1], "--strict stops at the first bad frame",
+                  "the shard was not written"});
 }
 
 TEST_F(BadFramePolicy, TrackSkipsOrWithStrictFails) {
