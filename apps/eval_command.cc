@@ -43,6 +43,7 @@ struct EvalArgs {
   std::string out;  // report.json + report.html when set
   double mesh_threshold = 0.05;
   double mesh_spacing = 0.01;
+  bool mesh_as_is = false;  // no ATE alignment of the mesh
   // Set by CLI11 when the option was given.
   bool delta_given = false;
   bool delta_unit_given = false;
@@ -156,6 +157,8 @@ int RunEval(const EvalArgs& args) {
   HtmlReport report("bundlekit eval: " +
                     (trajectories ? args.est + " vs " + args.gt
                                   : args.mesh + " vs " + args.gt_mesh));
+  // The ATE alignment, applied to the mesh too (unless --mesh-as-is).
+  std::optional<Similarity> gt_from_est;
   if (trajectories) {
     StatusOr<Trajectory> gt = LoadTrajectory(args.gt, args.format);
     if (!gt.ok()) return ReportStatus("eval", gt.status());
@@ -172,6 +175,7 @@ int RunEval(const EvalArgs& args) {
                 << " is mostly absorbed by the alignment and says little\n";
     }
 
+    gt_from_est = ate->gt_from_est;
     const double scale = ate->gt_from_est.scale;
     text << "ground truth:  " << args.gt << " (" << gt->size() << " poses)\n"
          << "estimate:      " << args.est << " (" << ate->num_est
@@ -251,8 +255,10 @@ int RunEval(const EvalArgs& args) {
     if (!estimate.ok()) return ReportStatus("eval", estimate.status());
     StatusOr<TriangleMesh> ground_truth = ReadPly(args.gt_mesh);
     if (!ground_truth.ok()) return ReportStatus("eval", ground_truth.status());
+    const bool align = gt_from_est && !args.mesh_as_is;
     StatusOr<MeshEvalResult> result =
-        EvaluateMesh(*estimate, *ground_truth, mesh_options);
+        EvaluateMesh(align ? AlignMesh(*estimate, *gt_from_est) : *estimate,
+                     *ground_truth, mesh_options);
     if (!result.ok()) {
       return ReportStatus("eval", DataError(args.mesh + " vs " + args.gt_mesh +
                                             ": " + result.status().message()));
@@ -262,7 +268,11 @@ int RunEval(const EvalArgs& args) {
          << " vertices)\n"
          << "gt mesh:       " << args.gt_mesh << " ("
          << ground_truth->faces.size() << " faces, " << result->num_gt_samples
-         << " surface samples)\n\n"
+         << " surface samples)\n"
+         << "mesh frame:    "
+         << (align ? "mapped by the trajectory's ATE alignment"
+                   : "as is (no alignment)")
+         << "\n\n"
          << StatsHeader("mesh [m]") << StatsRow("  accuracy", result->accuracy)
          << StatsRow("  completeness dist", result->completeness_distance)
          << "  within " << FormatDouble(result->threshold) << " m: precision "
@@ -284,6 +294,7 @@ int RunEval(const EvalArgs& args) {
     json["mesh"] = {
         {"path", args.mesh},
         {"gt_path", args.gt_mesh},
+        {"aligned_by_ate", align},
         {"threshold", result->threshold},
         {"accuracy", StatsJson(result->accuracy)},
         {"completeness_distance", StatsJson(result->completeness_distance)},
@@ -355,6 +366,9 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       ->check(ReadableFile());
   sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)")
       ->check(ReadableFile());
+  sub->add_flag("--mesh-as-is", args->mesh_as_is,
+                "With --gt/--est: evaluate the mesh in its own frame instead "
+                "of mapping it by the trajectory's ATE alignment");
   sub->add_option("--mesh-threshold", args->mesh_threshold,
                   "Distance for precision/completeness, metres")
       ->capture_default_str();

@@ -2,7 +2,7 @@
 """Peer benchmark: Open3D's reconstruction system and bundlekit on one sequence.
 
 Usage (scripts/bench_peers.sh installs the Debian packages first):
-  bench_peers.py SEQUENCE --out DIR [--bundlekit build/bundlekit]
+  bench_peers.py SEQUENCE... --out DIR [--bundlekit build/bundlekit]
                  [--depth-scale 5000] [--skip-open3d] [--skip-bundlekit]
                  [--bundlekit-arg=--set --bundlekit-arg=key=value ...]
 
@@ -14,7 +14,8 @@ default config (only path_dataset, path_intrinsic and depth_scale are set):
 `bundlekit eval` (TUM ATE/RPE), meshes against gt_mesh.ply when it exists;
 wall and CPU time (user + sys of the process tree) and peak RSS (largest
 single process, getrusage) come from /usr/bin/time. One table goes to
-stdout, the numbers to DIR/bench.json.
+stdout (one row per sequence and system; several sequences each get a
+sub-folder of DIR), the numbers to DIR/bench.json.
 
 Open3D 0.16's opencv_pose_estimation.py fails with numpy >= 1.24 (it
 assigns [t[0], t[1], t[2]] of a (3, 1) t_approx, three (1,)-arrays, into a
@@ -248,9 +249,22 @@ def run_bundlekit(args, seq, out):
     return row
 
 
+def speed_of(seq):
+    """Peak speeds of the ground truth (m/s, deg/s) from the scene.json of
+    `bundlekit synth`, else None."""
+    path = os.path.join(seq, "scene.json")
+    if not os.path.exists(path):
+        return None
+    with open(path) as f:
+        trajectory = json.load(f).get("trajectory", {})
+    if "peak_speed_m_s" not in trajectory or "peak_rate_deg_s" not in trajectory:
+        return None
+    return trajectory["peak_speed_m_s"], trajectory["peak_rate_deg_s"]
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("sequence")
+    parser.add_argument("sequences", nargs="+", metavar="SEQUENCE")
     parser.add_argument("--out", required=True)
     parser.add_argument("--bundlekit", default="build/bundlekit")
     parser.add_argument("--depth-scale", type=float, default=5000.0,
@@ -261,45 +275,54 @@ def main():
                         help="extra reconstruct argument (repeatable)")
     args = parser.parse_args()
     args.bundlekit = os.path.abspath(args.bundlekit)
-    seq = os.path.abspath(args.sequence)
-    out = os.path.abspath(args.out)
-    os.makedirs(out, exist_ok=True)
-    rows = []
-    if not args.skip_open3d:
-        rows.append(run_open3d(args, seq, out))
-    if not args.skip_bundlekit:
-        rows.append(run_bundlekit(args, seq, out))
-    with open(os.path.join(out, "bench.json"), "w") as f:
-        json.dump({"sequence": seq, "rows": rows}, f, indent=1)
-    print("sequence: %s" % seq)
-    header = ("system", "ATE cm", "RPE mm/f", "RPE deg/f", "mesh acc mm",
-              "compl %", "wall s", "CPU s", "peak RSS MB")
+    root = os.path.abspath(args.out)
+    os.makedirs(root, exist_ok=True)
+    results = []
+    for sequence in args.sequences:
+        seq = os.path.abspath(sequence)
+        # One sub-folder per sequence when there are several.
+        out = root if len(args.sequences) == 1 else os.path.join(
+            root, os.path.basename(seq.rstrip("/")))
+        os.makedirs(out, exist_ok=True)
+        rows = []
+        if not args.skip_open3d:
+            rows.append(run_open3d(args, seq, out))
+        if not args.skip_bundlekit:
+            rows.append(run_bundlekit(args, seq, out))
+        results.append({"sequence": seq, "speed": speed_of(seq), "rows": rows})
+    with open(os.path.join(root, "bench.json"), "w") as f:
+        json.dump({"results": results}, f, indent=1)
+    header = ("sequence", "system", "ATE cm", "RPE mm/f", "RPE deg/f",
+              "mesh acc mm", "compl %", "wall s", "CPU s", "peak RSS MB")
     print("| " + " | ".join(header) + " |")
     print("|" + "---|" * len(header))
-    for row in rows:
-        e = row.get("eval", {})
-        per_frame = {}
-        for rpe in e.get("rpe", []):
-            if rpe.get("unit") == "f" and rpe.get("delta") == 1.0:
-                per_frame = rpe
-        cells = [row["system"],
-                 "%.3f" % (100 * pick(e, "ate", "rmse")),
-                 "%.3f" % (1000 * pick(per_frame, "translation", "rmse")),
-                 "%.4f" % pick(per_frame, "rotation_deg", "rmse"),
-                 "%.2f" % (1000 * pick(e, "mesh", "accuracy", "mean")),
-                 "%.1f" % (100 * pick(e, "mesh", "completeness")),
-                 "%.1f" % row["wall_s"], "%.1f" % row["cpu_s"],
-                 "%.0f" % row["rss_mb"]]
-        if "error" in row:
-            cells[1] = "failed (%s)" % row["error"]
-        print("| " + " | ".join(cells) + " |")
-    # TODO(eval aligns the trajectory, not the mesh): `bundlekit eval --mesh`
-    # compares the mesh in the estimate's own frame with gt_mesh.ply; until
-    # it applies the ATE alignment to the mesh, the mesh columns of both
-    # systems are not comparable to the GT.
-    print("mesh columns: mesh in the estimate's frame, not yet aligned to "
-          "the GT by `bundlekit eval`")
-    return 0 if all(r.get("rc", 1) == 0 for r in rows) else 1
+    for result in results:
+        name = os.path.basename(result["sequence"])
+        if result["speed"]:
+            name += " (peak %.2f m/s, %.0f deg/s)" % tuple(result["speed"])
+        for row in result["rows"]:
+            e = row.get("eval", {})
+            per_frame = {}
+            for rpe in e.get("rpe", []):
+                if rpe.get("unit") == "f" and rpe.get("delta") == 1.0:
+                    per_frame = rpe
+            cells = [name, row["system"],
+                     "%.3f" % (100 * pick(e, "ate", "rmse")),
+                     "%.3f" % (1000 * pick(per_frame, "translation", "rmse")),
+                     "%.4f" % pick(per_frame, "rotation_deg", "rmse"),
+                     "%.2f" % (1000 * pick(e, "mesh", "accuracy", "mean")),
+                     "%.1f" % (100 * pick(e, "mesh", "completeness")),
+                     "%.1f" % row["wall_s"], "%.1f" % row["cpu_s"],
+                     "%.0f" % row["rss_mb"]]
+            if "error" in row:
+                cells[2] = "failed (%s)" % row["error"]
+            elif "error" in e:
+                cells[2] = "eval failed (%s)" % e["error"]
+            print("| " + " | ".join(cells) + " |")
+    print("mesh columns: each mesh mapped into the ground truth's frame by its "
+          "trajectory's ATE alignment (bundlekit eval)")
+    return 0 if all(r.get("rc", 1) == 0
+                    for result in results for r in result["rows"]) else 1
 
 
 if __name__ == "__main__":

@@ -5,7 +5,12 @@
 # accuracy/completeness (where SEQUENCE/gt_mesh.ply exists), wall and CPU
 # time and peak RSS. Installs python3-open3d, python3-joblib (and the
 # python3-opencv, python3-matplotlib their pose estimation imports) if missing.
-#   scripts/bench_peers.sh SEQUENCE --out DIR [bench_peers.py options]
+#   scripts/bench_peers.sh SEQUENCE... --out DIR [bench_peers.py options]
+#   scripts/bench_peers.sh --handheld-synth FRAMES --out DIR [options]
+# The second form first renders the three hand-held synthetic sequences of
+# the accuracy benchmark into DIR/sequences (room loop, desk sweep and the
+# rotation-heavy swing, `bundlekit synth --speed handheld`, Kinect noise,
+# 640x480, FRAMES frames each) and runs both systems on each.
 # Run it on an idle machine for timings that mean something.
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -25,5 +30,25 @@ if [ ${#missing[@]} -gt 0 ]; then
   DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq \
     --no-install-recommends "${missing[@]}" >/dev/null
 fi
+bundlekit=$repo/build/bundlekit
+if [ "${1:-}" = --handheld-synth ]; then
+  frames=${2:?--handheld-synth needs a frame count}
+  shift 2
+  out=
+  for ((i = 1; i <= $#; i++)); do
+    [ "${!i}" = --out ] && { j=$((i + 1)); out=${!j}; }
+  done
+  [ -n "$out" ] || { echo "bench_peers.sh: --out DIR is required" >&2; exit 2; }
+  sequences=()
+  for trajectory in loop sweep fast; do
+    seq=$out/sequences/handheld_$trajectory
+    if [ ! -s "$seq/groundtruth.txt" ]; then
+      "$bundlekit" synth --out "$seq" --trajectory "$trajectory" \
+        --speed handheld --frames "$frames" --quiet
+    fi
+    sequences+=("$seq")
+  done
+  set -- "${sequences[@]}" "$@"
+fi
 # Debian's interpreter: python3-open3d installs for it, not for a pyenv/venv one.
-exec /usr/bin/python3 "$repo/scripts/bench_peers.py" --bundlekit "$repo/build/bundlekit" "$@"
+exec /usr/bin/python3 "$repo/scripts/bench_peers.py" --bundlekit "$bundlekit" "$@"

@@ -215,6 +215,18 @@ std::vector<Vector3d> SampleSurface(const TriangleMesh& mesh, double spacing,
   return samples;
 }
 
+TriangleMesh AlignMesh(const TriangleMesh& mesh,
+                       const Similarity& target_from_source) {
+  TriangleMesh aligned = mesh;
+  for (Vector3f& v : aligned.vertices) {
+    v = target_from_source.Apply(v.cast<double>()).cast<float>();
+  }
+  const Eigen::Quaternionf rotation =
+      target_from_source.target_from_source.rotation().cast<float>();
+  for (Vector3f& n : aligned.normals) n = rotation * n;
+  return aligned;
+}
+
 StatusOr<MeshEvalResult> EvaluateMesh(const TriangleMesh& estimate,
                                       const TriangleMesh& ground_truth,
                                       const MeshEvalOptions& options) {

@@ -12,8 +12,10 @@
 //                 (its triangles, or its vertices when it has no faces);
 //                 `completeness` is the fraction within `threshold`;
 //   f_score:      2 P C / (P + C).
-// Both meshes must be in the same frame and unit (metres); no alignment is
-// done here.
+// Both meshes must be in the same frame and unit (metres); EvaluateMesh does
+// no alignment. An estimate in its own frame (bundlekit's and most systems'
+// world is their first camera) is mapped into the ground truth's by
+// AlignMesh with the trajectory's ATE alignment (gt_from_est).
 #ifndef LIBBUNDLE_EVAL_MESH_EVAL_H_
 #define LIBBUNDLE_EVAL_MESH_EVAL_H_
 
@@ -23,6 +25,7 @@
 #include <Eigen/Geometry>
 
 #include "libbundle/eval/trajectory_eval.h"
+#include "libbundle/geometry/alignment.h"
 #include "libbundle/geometry/eigen_types.h"
 #include "libbundle/geometry/triangle_mesh.h"
 #include "libbundle/util/status.h"
@@ -91,6 +94,11 @@ struct MeshEvalResult {
 StatusOr<MeshEvalResult> EvaluateMesh(
     const TriangleMesh& estimate, const TriangleMesh& ground_truth,
     const MeshEvalOptions& options = MeshEvalOptions());
+
+// `mesh` mapped by target_from_source: vertices scaled, rotated and moved,
+// normals rotated; faces and colours unchanged.
+TriangleMesh AlignMesh(const TriangleMesh& mesh,
+                       const Similarity& target_from_source);
 
 // The deterministic uniform samples of a mesh's surface EvaluateMesh uses.
 std::vector<Vector3d> SampleSurface(const TriangleMesh& mesh, double spacing,

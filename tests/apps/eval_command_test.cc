@@ -67,7 +67,8 @@ class EvalCommandTest : public ::testing::Test {
     noise -= A.transpose() * (A * A.transpose()).ldlt().solve(A * noise);
     noise_rmse_ = std::sqrt(noise.squaredNorm() / n);
 
-    const Pose3d moved = testing::RandomPose(&rng, 2.0, 2.0);
+    moved_ = testing::RandomPose(&rng, 2.0, 2.0);
+    const Pose3d& moved = moved_;
     Trajectory gt, est;
     for (int k = 0; k < n; ++k) {
       StampedPose pose;
@@ -92,6 +93,7 @@ class EvalCommandTest : public ::testing::Test {
   testing::ScopedTempDir dir_;
   std::string gt_, est_;
   double noise_rmse_ = 0;
+  Pose3d moved_;  // est = moved_ * gt (+ noise): gt_from_est = moved_^-1
 };
 
 TEST_F(EvalCommandTest, JsonAteEqualsTheNoiseRmse) {
@@ -196,6 +198,38 @@ TEST_F(EvalCommandTest, MeshAccuracyAndCompleteness) {
                          gt_mesh)
                 .exit_code,
             1);
+}
+
+// An estimated mesh in the estimate's frame (moved like its trajectory): with
+// --gt/--est it is mapped by the ATE alignment before it is measured, and
+// --mesh-as-is measures it where it is.
+TEST_F(EvalCommandTest, MeshIsMappedByTheTrajectoryAlignment) {
+  TriangleMesh square;
+  square.vertices = {Vector3f(0, 0, 0), Vector3f(1, 0, 0), Vector3f(1, 1, 0),
+                     Vector3f(0, 1, 0)};
+  square.faces = {Vector3i(0, 1, 2), Vector3i(0, 2, 3)};
+  TriangleMesh estimate = square;
+  for (Vector3f& v : estimate.vertices) {
+    v = (moved_ * Vector3d(v.x(), v.y(), 0.01)).cast<float>();
+  }
+  const std::string gt_mesh = dir_.File("gt.ply");
+  const std::string est_mesh = dir_.File("est.ply");
+  ASSERT_TRUE(WritePly(gt_mesh, square).ok());
+  ASSERT_TRUE(WritePly(est_mesh, estimate).ok());
+  const std::string both = "eval --gt " + gt_ + " --est " + est_ + " --mesh " +
+                           est_mesh + " --gt-mesh " + gt_mesh + " --json";
+  RunResult run = RunBundlekit(both);
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  nlohmann::json json = nlohmann::json::parse(run.output);
+  EXPECT_TRUE(json["mesh"]["aligned_by_ate"].get<bool>());
+  EXPECT_NEAR(json["mesh"]["accuracy"]["mean"].get<double>(), 0.01, 1e-5);
+  EXPECT_EQ(json["mesh"]["completeness"], 1.0);
+
+  run = RunBundlekit(both + " --mesh-as-is");
+  ASSERT_EQ(run.exit_code, 0) << run.output;
+  json = nlohmann::json::parse(run.output);
+  EXPECT_FALSE(json["mesh"]["aligned_by_ate"].get<bool>());
+  EXPECT_GT(json["mesh"]["accuracy"]["mean"].get<double>(), 0.1);
 }
 
 }  // namespace
