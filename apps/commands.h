@@ -64,6 +64,10 @@ class NewFolders {
 // exit code for it.
 int ReportStatus(const std::string& command, const Status& status);
 
+// "frame N invalid: WHY", the line a command prints for a frame it skips;
+// WHY is `message` without the "frame N: " the sequence readers begin it with.
+std::string InvalidFrameLine(int index, const std::string& message);
+
 }  // namespace bundle
 
 #endif  // APPS_COMMANDS_H_

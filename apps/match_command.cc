@@ -345,8 +345,8 @@ Status RunMatch(const MatchArgs& args) {
                                           : ""));
     }
     bad_frames[ids[k]] = status.message();
-    std::cerr << "bundlekit match: frame " << ids[k]
-              << " invalid: " << status.message() << "\n";
+    std::cerr << "bundlekit match: "
+              << InvalidFrameLine(ids[k], status.message()) << "\n";
     statuses[k] = Status::Ok();
   }
   // Depth moved to the colour time (the raw neighbour gives the motion).
@@ -376,8 +376,7 @@ Status RunMatch(const MatchArgs& args) {
     const auto bad = bad_frames.count(p.first) > 0 ? bad_frames.find(p.first)
                                                    : bad_frames.find(p.second);
     if (bad != bad_frames.end()) {
-      std::string reason =
-          "frame " + std::to_string(bad->first) + " invalid: " + bad->second;
+      std::string reason = InvalidFrameLine(bad->first, bad->second);
       std::cout << "pair " << p.first << "-" << p.second << ": skipped ("
                 << reason << ")\n";
       std::replace(reason.begin(), reason.end(), ',', ';');

@@ -256,8 +256,8 @@ Status RunReconstruct(const ReconstructArgs& args) {
       ground_truth.push_back({info.timestamp, *info.world_from_cam_gt, true});
     }
     if (!f.valid && !args.quiet) {
-      std::cerr << "bundlekit reconstruct: frame " << f.index
-                << " invalid: " << f.reason << "\n";
+      std::cerr << "bundlekit reconstruct: "
+                << InvalidFrameLine(f.index, f.reason) << "\n";
     }
   }
   // trajectory.txt is written before fusion so that an interrupt there keeps

@@ -202,8 +202,8 @@ Status RunTrack(const TrackArgs& args) {
                           "was written)");
       }
       if (!args.quiet) {
-        std::cerr << "bundlekit track: frame " << i
-                  << " invalid: " << bad.message() << "\n";
+        std::cerr << "bundlekit track: " << InvalidFrameLine(i, bad.message())
+                  << "\n";
       }
       StampedPose pose;
       pose.timestamp = reader.Frame(i).timestamp;

@@ -19,9 +19,10 @@ sub-folder of DIR), the numbers to DIR/bench.json.
 
 Open3D 0.16's opencv_pose_estimation.py fails with numpy >= 1.24 (it
 assigns [t[0], t[1], t[2]] of a (3, 1) t_approx, three (1,)-arrays, into a
-3-vector). The runner below does not copy their code: it imports their
-module and wraps estimate_3D_transform so that t_approx, still (3, 1) for
-their np.tile, gives numbers for t[k]; then runs run_system.py unchanged.
+3-vector). The patch below does not copy their code: a sitecustomize.py on
+PYTHONPATH (so that it also runs in their joblib worker processes) imports
+their module and wraps estimate_3D_transform so that t_approx, still (3, 1)
+for their np.tile, gives numbers for t[k]; run_system.py runs unchanged.
 """
 import argparse
 import json
@@ -33,27 +34,33 @@ import sys
 
 O3D_SYSTEM = "/usr/lib/python3/dist-packages/open3d/examples/reconstruction_system"
 
-RUNNER = r'''
-import runpy, sys
-sys.path.insert(0, sys.argv[1])
-sys.path.insert(0, sys.argv[1] + "/..")
-import numpy as np
-import opencv_pose_estimation as ope
-class _Column(np.ndarray):
-    """A (3, 1) translation whose t[k] is a number, as numpy < 1.24 let
-    their `Transform_good[:3, 3] = [t[0], t[1], t[2]]` treat it."""
-    def __getitem__(self, key):
-        value = super().__getitem__(key)
-        if isinstance(key, (int, np.integer)) and self.shape[1:] == (1,):
-            return value.view(np.ndarray).item()
-        return value
-_estimate = ope.estimate_3D_transform
-def _estimate_column(s, t):
-    R, t_approx = _estimate(s, t)
-    return R, np.asarray(t_approx).view(_Column)
-ope.estimate_3D_transform = _estimate_column
-sys.argv = [sys.argv[1] + "/run_system.py"] + sys.argv[2:]
-runpy.run_path(sys.argv[0], run_name="__main__")
+# Installed as sitecustomize.py on PYTHONPATH, so that it runs in every
+# interpreter of the run: their make_fragments runs its fragments in joblib
+# worker processes, which import opencv_pose_estimation afresh.
+PATCH = r'''
+import os, sys
+_system = os.environ.get("BENCH_PEERS_O3D_SYSTEM")
+if _system:
+    sys.path.insert(0, _system)
+    import numpy as np
+    import opencv_pose_estimation as ope
+
+    class _Column(np.ndarray):
+        """A (3, 1) translation whose t[k] is a number, as numpy < 1.24 let
+        their `Transform_good[:3, 3] = [t[0], t[1], t[2]]` treat it."""
+        def __getitem__(self, key):
+            value = super().__getitem__(key)
+            if isinstance(key, (int, np.integer)) and self.shape[1:] == (1,):
+                return value.view(np.ndarray).item()
+            return value
+
+    _estimate = ope.estimate_3D_transform
+
+    def _estimate_column(s, t):
+        R, t_approx = _estimate(s, t)
+        return R, np.asarray(t_approx).view(_Column)
+
+    ope.estimate_3D_transform = _estimate_column
 '''
 
 
@@ -107,12 +114,13 @@ def read_camera(seq, first_color):
     return (525.0, 525.0, 319.5, 239.5, 640, 480)
 
 
-def timed(cmd, log_path, cwd=None):
+def timed(cmd, log_path, cwd=None, env=None):
     """Runs cmd under /usr/bin/time -v; returns (rc, wall_s, cpu_s, rss_mb)."""
     time_path = log_path + ".time"
     with open(log_path, "w") as log:
         rc = subprocess.call(["/usr/bin/time", "-v", "-o", time_path] + cmd,
-                             stdout=log, stderr=subprocess.STDOUT, cwd=cwd)
+                             stdout=log, stderr=subprocess.STDOUT, cwd=cwd,
+                             env=env)
     text = open(time_path).read() if os.path.exists(time_path) else ""
 
     def field(pattern, default=float("nan")):
@@ -208,13 +216,15 @@ def run_open3d(args, seq, out):
         json.dump({"name": "bench_peers", "path_dataset": data + "/",
                    "path_intrinsic": intrinsic,
                    "depth_scale": args.depth_scale}, f, indent=1)
-    runner = os.path.join(out, "open3d_runner.py")
-    with open(runner, "w") as f:
-        f.write(RUNNER)
+    site = os.path.join(out, "open3d_site")
+    os.makedirs(site, exist_ok=True)
+    with open(os.path.join(site, "sitecustomize.py"), "w") as f:
+        f.write(PATCH)
+    env = dict(os.environ, PYTHONPATH=site, BENCH_PEERS_O3D_SYSTEM=O3D_SYSTEM)
     rc, wall, cpu, rss = timed(
-        [sys.executable, runner, O3D_SYSTEM, "--config", config, "--make",
-         "--register", "--refine", "--integrate"],
-        os.path.join(out, "open3d.log"), cwd=data)
+        [sys.executable, os.path.join(O3D_SYSTEM, "run_system.py"), "--config",
+         config, "--make", "--register", "--refine", "--integrate"],
+        os.path.join(out, "open3d.log"), cwd=data, env=env)
     row = {"system": "open3d", "rc": rc, "wall_s": wall, "cpu_s": cpu,
            "rss_mb": rss, "frames": len(pairs)}
     log = os.path.join(data, "scene", "trajectory.log")

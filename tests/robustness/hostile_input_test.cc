@@ -331,6 +331,7 @@ TEST_F(BadFramePolicy, TrackSkipsOrWithStrictFails) {
       "track " + SequenceArgs() + " --out " + Quote(dir_.File("track")));
   EXPECT_EQ(skipped.exit_code, 0) << skipped.output;
   EXPECT_TRUE(Contains(skipped.output, "frame 1 invalid")) << skipped.output;
+  EXPECT_FALSE(Contains(skipped.output, "invalid: frame 1:")) << skipped.output;
   EXPECT_TRUE(Contains(skipped.output, names_[1])) << skipped.output;
   const std::string trajectory = ReadFile(dir_.File("track/trajectory.txt"));
   EXPECT_TRUE(Contains(trajectory, " invalid")) << trajectory;
@@ -349,6 +350,7 @@ TEST_F(BadFramePolicy, MatchSkipsThePairsOrWithStrictFails) {
                    Quote(dir_.File("match")) + dense);
   EXPECT_EQ(skipped.exit_code, 0) << skipped.output;
   EXPECT_TRUE(Contains(skipped.output, "frame 1 invalid")) << skipped.output;
+  EXPECT_FALSE(Contains(skipped.output, "invalid: frame 1:")) << skipped.output;
   EXPECT_TRUE(Contains(skipped.output, "2 skipped for bad frames"))
       << skipped.output;
   EXPECT_TRUE(Contains(ReadFile(dir_.File("match/summary.csv")), "bad_frame"));
