@@ -10,6 +10,8 @@ Usage:
 
 One table per metric to stdout (rows: variants, columns: sequences; the
 change against `default` in brackets), the numbers to DIR/ablation.json.
+A run that finished before (DIR/SEQ/VARIANT.done) is reused, not repeated:
+remove DIR for a fresh measurement.
 """
 import argparse
 import json
@@ -52,10 +54,18 @@ def run(args, seq, variant, out):
         cmd += ["--camera", os.path.join(seq, "camera.yaml")]
     for setting in VARIANTS[variant][1]:
         cmd += ["--set", setting]
-    start = time.time()
-    with open(target + ".log", "w") as log:
-        rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
-    row = {"variant": variant, "rc": rc, "wall_s": time.time() - start}
+    done = target + ".done"  # "rc wall_s" of a finished run: reused
+    if os.path.exists(done):
+        rc, wall = open(done).read().split()
+        rc, wall = int(rc), float(wall)
+    else:
+        start = time.time()
+        with open(target + ".log", "w") as log:
+            rc = subprocess.call(cmd, stdout=log, stderr=subprocess.STDOUT)
+        wall = time.time() - start
+        with open(done, "w") as f:
+            f.write("%d %.3f\n" % (rc, wall))
+    row = {"variant": variant, "rc": rc, "wall_s": wall}
     trajectory = os.path.join(target, "trajectory.txt")
     if rc == 0 and os.path.exists(trajectory):
         row["eval"] = evaluate(args.bundlekit, seq, trajectory,
