@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "libbundle/tsdf/internal/voxel_update.h"
 #include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/string_util.h"
@@ -40,7 +41,7 @@ Vector3i UnpackIndex(uint64_t key) {
       static_cast<int>(static_cast<int64_t>(key & kMask) - kKeyOffset));
 }
 
-// Collects the block cells of the rays of one image row. A small
+// Collects the block cells of the rays of a few image rows. A small
 // direct-mapped cache drops most repeats (neighbouring rays cross the same
 // blocks) before the final sort.
 class CellCollector {
@@ -51,27 +52,35 @@ class CellCollector {
   void Add(const Vector3i& cell) {
     if (cell.cwiseAbs().maxCoeff() > kMaxKeyCoord) return;  // ~80 km away
     const uint64_t key = PackIndex(cell);
-    uint64_t& slot = cache_[(key * 0x9E3779B97F4A7C15ull) >> 56];
+    uint64_t& slot = cache_[(key * 0x9E3779B97F4A7C15ull) >> (64 - kCacheBits)];
     if (slot == key) return;
     slot = key;
     keys_->push_back(key);
   }
 
  private:
-  std::array<uint64_t, 256> cache_;
+  static constexpr int kCacheBits = 10;
+  std::array<uint64_t, size_t{1} << kCacheBits> cache_;
   std::vector<uint64_t>* keys_;
 };
+
+// floor(x) as an int, for |x| < 2^30 (beyond, the result is clamped there:
+// such cells lie past kMaxKeyCoord and are dropped). std::floor is a libm
+// call on the baseline x86-64 ISA (no SSE4.1 rounding); this is the same
+// value at a fraction of the cost.
+inline int FloorToInt(double x) {
+  constexpr double kLimit = 1073741824.0;  // 2^30
+  x = std::min(std::max(x, -kLimit), kLimit);
+  const int i = static_cast<int>(x);  // truncation towards zero
+  return x < static_cast<double>(i) ? i - 1 : i;
+}
 
 // Adds the unit cells a 3-D DDA (Amanatides & Woo 1987) visits on the
 // segment from `a` to `b` (grid units).
 void AddCellsOnSegment(const Vector3d& a, const Vector3d& b,
                        CellCollector* cells) {
-  Vector3i cell(static_cast<int>(std::floor(a.x())),
-                static_cast<int>(std::floor(a.y())),
-                static_cast<int>(std::floor(a.z())));
-  const Vector3i end(static_cast<int>(std::floor(b.x())),
-                     static_cast<int>(std::floor(b.y())),
-                     static_cast<int>(std::floor(b.z())));
+  Vector3i cell(FloorToInt(a.x()), FloorToInt(a.y()), FloorToInt(a.z()));
+  const Vector3i end(FloorToInt(b.x()), FloorToInt(b.y()), FloorToInt(b.z()));
   const Vector3d dir = b - a;
   Vector3i step;
   Vector3d t_max;
@@ -367,7 +376,7 @@ bool TsdfVolume::SdfGradient(const Vector3d& point_in_world, double min_weight,
 }
 
 std::vector<Vector3i> TsdfVolume::BandBlocks(
-    const cv::Mat& depth, const CameraIntrinsics& camera,
+    const float* pixel_depth, const CameraIntrinsics& camera,
     const Pose3d& world_from_cam) const {
   // Block cells in continuous coordinates: a world point p belongs to the
   // block of its nearest voxel, floor((p / voxel_size + 0.5) / 8).
@@ -375,33 +384,49 @@ std::vector<Vector3i> TsdfVolume::BandBlocks(
   const double half_voxel_in_blocks = 0.5 / kTsdfBlockSize;
   const Matrix3d rotation = world_from_cam.RotationMatrix();
   const Vector3d translation = world_from_cam.translation();
-  std::vector<std::vector<uint64_t>> rows(depth.rows);
-  ParallelFor(0, depth.rows, options_.num_threads, [&](int64_t v) {
-    if (InterruptSignal() != 0) return;  // the caller reports it
-    std::vector<uint64_t>& keys = rows[v];
-    CellCollector cells(&keys);
-    const float* depth_row = depth.ptr<float>(static_cast<int>(v));
-    for (int u = 0; u < depth.cols; ++u) {
-      const float d = depth_row[u];
-      if (!ValidDepth(d, options_)) continue;
-      const double mu = options_.TruncationAt(d);
-      const Vector3d ray((u - camera.cx) / camera.fx,
-                         (v - camera.cy) / camera.fy, 1.0);
-      const double z_near = std::max(d - mu, 0.0);
-      const double z_far = d + mu;
-      const Vector3d near_in_world = rotation * (ray * z_near) + translation;
-      const Vector3d far_in_world = rotation * (ray * z_far) + translation;
-      const Vector3d offset = Vector3d::Constant(half_voxel_in_blocks);
-      AddCellsOnSegment(near_in_world * to_block + offset,
-                        far_in_world * to_block + offset, &cells);
-    }
-    SortUnique(&keys);
-  });
+  // Rows in strips of a fixed height (the result does not depend on it:
+  // every strip's cells are merged and sorted); a strip shares its cache of
+  // recent cells, since a block spans tens of rows.
+  constexpr int64_t kStripRows = 8;
+  const int64_t num_strips = NumBlocks(0, camera.height, kStripRows);
+  // The ray's x per column (the same division for every row).
+  std::vector<double> ray_x(camera.width);
+  for (int u = 0; u < camera.width; ++u) ray_x[u] = (u - camera.cx) / camera.fx;
+  std::vector<std::vector<uint64_t>> strips(num_strips);
+  ParallelForBlocks(
+      0, camera.height, kStripRows, options_.num_threads,
+      [&](int64_t first_row, int64_t end_row, int64_t strip) {
+        if (InterruptSignal() != 0) return;  // the caller reports it
+        std::vector<uint64_t>& keys = strips[strip];
+        CellCollector cells(&keys);
+        for (int64_t v = first_row; v < end_row; ++v) {
+          const float* depth_row = pixel_depth + v * camera.width;
+          const double ray_y = (v - camera.cy) / camera.fy;
+          for (int u = 0; u < camera.width; ++u) {
+            const float d = depth_row[u];
+            if (!(d > 0.0f)) continue;  // not integrated
+            const double mu = options_.TruncationAt(d);
+            const Vector3d ray(ray_x[u], ray_y, 1.0);
+            const double z_near = std::max(d - mu, 0.0);
+            const double z_far = d + mu;
+            const Vector3d near_in_world =
+                rotation * (ray * z_near) + translation;
+            const Vector3d far_in_world =
+                rotation * (ray * z_far) + translation;
+            const Vector3d offset = Vector3d::Constant(half_voxel_in_blocks);
+            AddCellsOnSegment(near_in_world * to_block + offset,
+                              far_in_world * to_block + offset, &cells);
+          }
+        }
+        SortUnique(&keys);
+      });
   std::vector<uint64_t> keys;
   size_t total = 0;
-  for (const auto& row : rows) total += row.size();
+  for (const auto& strip : strips) total += strip.size();
   keys.reserve(total);
-  for (const auto& row : rows) keys.insert(keys.end(), row.begin(), row.end());
+  for (const auto& strip : strips) {
+    keys.insert(keys.end(), strip.begin(), strip.end());
+  }
   SortUnique(&keys);
   std::vector<Vector3i> band(keys.size());
   for (size_t i = 0; i < keys.size(); ++i) band[i] = UnpackIndex(keys[i]);
@@ -475,7 +500,28 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
     return InvalidArgument(std::string(what) + ": " + camera_error);
   }
 
-  const std::vector<Vector3i> band = BandBlocks(depth, camera, world_from_cam);
+  // Per-pixel depth (0 where it is not integrated) and weight, once per
+  // frame instead of once per ray and per voxel.
+  const int num_pixels = depth.rows * depth.cols;
+  pixel_depth_.resize(num_pixels);
+  pixel_weight_.resize(num_pixels);
+  ParallelForBlocks(
+      0, depth.rows, 16, options_.num_threads,
+      [&](int64_t first_row, int64_t end_row, int64_t) {
+        for (int64_t v = first_row; v < end_row; ++v) {
+          const float* depth_row = depth.ptr<float>(static_cast<int>(v));
+          float* d_out = pixel_depth_.data() + v * depth.cols;
+          float* w_out = pixel_weight_.data() + v * depth.cols;
+          for (int u = 0; u < depth.cols; ++u) {
+            const float d = depth_row[u];
+            const bool valid = ValidDepth(d, options_);
+            d_out[u] = valid ? d : 0.0f;
+            w_out[u] = valid ? static_cast<float>(options_.WeightAt(d)) : 0.0f;
+          }
+        }
+      });
+  const std::vector<Vector3i> band =
+      BandBlocks(pixel_depth_.data(), camera, world_from_cam);
   BUNDLE_RETURN_IF_ERROR(CheckInterrupt(std::string("during ") + what));
   if (!deintegrate) {
     int64_t num_new = 0;
@@ -536,6 +582,23 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
   const float truncation = static_cast<float>(options_.truncation);
   const float truncation_per_metre =
       static_cast<float>(options_.truncation_per_metre);
+  internal::FrameUpdate frame;
+  frame.depth = pixel_depth_.data();
+  frame.weight = pixel_weight_.data();
+  frame.color = use_color ? color.data : nullptr;
+  frame.color_step = use_color ? static_cast<int>(color.step[0]) : 0;
+  frame.cols = depth.cols;
+  frame.fx = fx;
+  frame.fy = fy;
+  frame.cx = cx;
+  frame.cy = cy;
+  frame.max_u = max_u;
+  frame.max_v = max_v;
+  frame.truncation = truncation;
+  frame.truncation_per_metre = truncation_per_metre;
+  frame.max_weight = max_weight;
+  frame.separate_color = separate_color;
+  frame.deintegrate = deintegrate;
   std::vector<int64_t> updated(band_blocks.size(), 0);
   ParallelFor(
       0, static_cast<int64_t>(band_blocks.size()), options_.num_threads,
@@ -543,101 +606,25 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
         if (InterruptSignal() != 0) return;  // reported after the loop
         TsdfBlock& block = *band_blocks[b];
         const Vector3i origin = kTsdfBlockSize * block.index;
-        int64_t count = 0;
         // Camera coordinates of the block's voxels, stepped per axis (float:
         // micrometres of rounding at tens of metres).
-        const Vector3f corner_in_cam =
+        internal::BlockInCamera in_cam;
+        in_cam.corner =
             (rotation * (voxel_size * origin.cast<double>()) + translation)
                 .cast<float>();
-        const Vector3f step_x = (voxel_size * rotation.col(0)).cast<float>();
-        const Vector3f step_y = (voxel_size * rotation.col(1)).cast<float>();
-        const Vector3f step_z = (voxel_size * rotation.col(2)).cast<float>();
-        const Vector3f corner_in_color =
+        in_cam.step_x = (voxel_size * rotation.col(0)).cast<float>();
+        in_cam.step_y = (voxel_size * rotation.col(1)).cast<float>();
+        in_cam.step_z = (voxel_size * rotation.col(2)).cast<float>();
+        internal::BlockInCamera in_color;
+        in_color.corner =
             (color_rotation * (voxel_size * origin.cast<double>()) +
              color_translation)
                 .cast<float>();
-        const Vector3f color_step_x =
-            (voxel_size * color_rotation.col(0)).cast<float>();
-        const Vector3f color_step_y =
-            (voxel_size * color_rotation.col(1)).cast<float>();
-        const Vector3f color_step_z =
-            (voxel_size * color_rotation.col(2)).cast<float>();
-        for (int z = 0; z < kTsdfBlockSize; ++z) {
-          for (int y = 0; y < kTsdfBlockSize; ++y) {
-            const Vector3f row_in_cam = corner_in_cam +
-                                        static_cast<float>(y) * step_y +
-                                        static_cast<float>(z) * step_z;
-            const Vector3f color_row = corner_in_color +
-                                       static_cast<float>(y) * color_step_y +
-                                       static_cast<float>(z) * color_step_z;
-            for (int x = 0; x < kTsdfBlockSize; ++x) {
-              const Vector3f point_in_cam =
-                  row_in_cam + static_cast<float>(x) * step_x;
-              if (!(point_in_cam.z() > 0.0f)) continue;
-              const float inv_z = 1.0f / point_in_cam.z();
-              const float pu = fx * point_in_cam.x() * inv_z + cx;
-              const float pv = fy * point_in_cam.y() * inv_z + cy;
-              if (!(pu > -0.5f && pv > -0.5f && pu < max_u && pv < max_v)) {
-                continue;
-              }
-              const int u = static_cast<int>(pu + 0.5f);
-              const int v = static_cast<int>(pv + 0.5f);
-              const float d = depth.at<float>(v, u);
-              if (!ValidDepth(d, options_)) continue;
-              const float mu = truncation + truncation_per_metre * d;
-              const float sdf = d - point_in_cam.z();
-              if (sdf < -mu) continue;
-              const float tsdf = std::min(sdf, mu);
-              const float w = static_cast<float>(options_.WeightAt(d));
-              TsdfVoxel& voxel = block.voxels[TsdfBlock::LinearIndex(x, y, z)];
-              Vector3f rgb = voxel.color;
-              if (use_color) {
-                // The depth pixel, unless the colour camera is separate and
-                // sees the voxel inside its image.
-                int color_row_index = v;
-                int color_col_index = u;
-                if (separate_color) {
-                  const Vector3f point_in_color =
-                      color_row + static_cast<float>(x) * color_step_x;
-                  if (point_in_color.z() > 0.0f) {
-                    const float inv_color_z = 1.0f / point_in_color.z();
-                    const float color_u =
-                        fx * point_in_color.x() * inv_color_z + cx;
-                    const float color_v =
-                        fy * point_in_color.y() * inv_color_z + cy;
-                    if (color_u > -0.5f && color_v > -0.5f && color_u < max_u &&
-                        color_v < max_v) {
-                      color_row_index = static_cast<int>(color_v + 0.5f);
-                      color_col_index = static_cast<int>(color_u + 0.5f);
-                    }
-                  }
-                }
-                const cv::Vec3b& bgr =
-                    color.at<cv::Vec3b>(color_row_index, color_col_index);
-                rgb = Vector3f(bgr[2], bgr[1], bgr[0]);
-              }
-              const float old_weight = voxel.weight;
-              if (!deintegrate) {
-                const float new_weight = old_weight + w;
-                voxel.sdf = (old_weight * voxel.sdf + w * tsdf) / new_weight;
-                voxel.color = (old_weight * voxel.color + w * rgb) / new_weight;
-                voxel.weight = std::min(new_weight, max_weight);
-              } else {
-                const float new_weight = old_weight - w;
-                if (new_weight <= 1e-6f * w) {
-                  voxel = TsdfVoxel();
-                } else {
-                  voxel.sdf = (old_weight * voxel.sdf - w * tsdf) / new_weight;
-                  voxel.color =
-                      (old_weight * voxel.color - w * rgb) / new_weight;
-                  voxel.weight = new_weight;
-                }
-              }
-              ++count;
-            }
-          }
-        }
-        updated[b] = count;
+        in_color.step_x = (voxel_size * color_rotation.col(0)).cast<float>();
+        in_color.step_y = (voxel_size * color_rotation.col(1)).cast<float>();
+        in_color.step_z = (voxel_size * color_rotation.col(2)).cast<float>();
+        updated[b] =
+            internal::UpdateBlock(frame, in_cam, in_color, block.voxels.data());
       });
   BUNDLE_RETURN_IF_ERROR(CheckInterrupt(std::string("during ") + what));
 

@@ -255,8 +255,10 @@ class TsdfVolume {
                 const CameraIntrinsics& camera, const Pose3d& world_from_cam,
                 const Pose3d* world_from_color_cam, bool deintegrate,
                 TsdfIntegrationSummary* summary);
-  // Sorted, unique blocks touched by the truncation band of the frame.
-  std::vector<Vector3i> BandBlocks(const cv::Mat& depth,
+  // Sorted, unique blocks touched by the truncation band of the frame;
+  // pixel_depth: camera.width x camera.height, row-major, metres of the
+  // pixels that are integrated, 0 elsewhere.
+  std::vector<Vector3i> BandBlocks(const float* pixel_depth,
                                    const CameraIntrinsics& camera,
                                    const Pose3d& world_from_cam) const;
   TsdfBlock* FindMutableBlock(const Vector3i& block_index);
@@ -266,6 +268,10 @@ class TsdfVolume {
   std::unordered_map<Vector3i, int64_t, Vector3iHash> block_map_;
   int64_t num_integrated_frames_ = 0;
   int64_t memory_budget_bytes_ = 0;  // options_.MemoryBudgetBytes()
+  // Scratch of Update, kept between frames: per pixel the depth that is
+  // integrated (0 = none) and its weight.
+  std::vector<float> pixel_depth_;
+  std::vector<float> pixel_weight_;
 };
 
 }  // namespace bundle

@@ -1,11 +1,16 @@
 // TSDF integration and meshing times on 640x480 frames of the analytic
-// sphere-and-wall scene. Arguments: voxel size in 0.1 mm, threads.
+// sphere-and-wall scene, and integration of TUM fr1/xyz frames (alone, and
+// with reading and preprocessing: fusion's cost per frame). Arguments: voxel
+// size in 0.1 mm, threads.
 #include <benchmark/benchmark.h>
 
+#include "libbundle/frames/frame.h"
+#include "libbundle/io/sequence.h"
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/tsdf/raycast.h"
 #include "libbundle/tsdf/tsdf_volume.h"
 #include "tests/libbundle/tsdf/analytic_scene.h"
+#include "tests/testing/testing.h"
 
 namespace bundle {
 namespace {
@@ -64,11 +69,113 @@ void BM_Integrate(benchmark::State& state) {
     forward = !forward;
   }
   state.counters["band_blocks"] = static_cast<double>(summary.num_band_blocks);
+  state.counters["updated_voxels"] =
+      static_cast<double>(summary.num_updated_voxels);
   state.counters["blocks"] = static_cast<double>(volume.num_blocks());
   state.counters["MB"] = volume.Stats().bytes / 1e6;
 }
 BENCHMARK(BM_Integrate)
     ->ArgsProduct({{100, 40}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// TUM fr1/xyz frames (../shared/data/tum_fr1_xyz_300) as fusion sees them:
+// read, preprocessed with the frame defaults (undistorted, filtered depth)
+// and posed by the ground truth.
+struct TumFrames {
+  std::unique_ptr<SequenceReader> reader;
+  CameraIntrinsics camera;  // pinhole camera of the preprocessed images
+  FrameOptions options;
+  std::vector<Pose3d> poses;        // of every frame of the reader
+  std::vector<FrameImages> images;  // the first kNumTumFrames
+};
+constexpr int kNumTumFrames = 30;
+
+const TumFrames* Tum() {
+  static const TumFrames* tum = []() -> const TumFrames* {
+    const std::string path = testing::SharedDataPath("tum_fr1_xyz_300");
+    if (path.empty()) return nullptr;
+    auto* t = new TumFrames;
+    t->reader = std::move(OpenSequence(path).value());
+    t->options.num_threads = 1;
+    t->options.pyramid_levels = 1;
+    for (int i = 0; i < t->reader->NumFrames(); ++i) {
+      const FrameInfo& info = t->reader->Frame(i);
+      t->poses.push_back(info.world_from_cam_gt.value_or(Pose3d()));
+    }
+    for (int i = 0; i < kNumTumFrames; ++i) {
+      const RgbdFrame rgbd = t->reader->ReadFrame(i).value();
+      t->images.push_back(PreprocessFrame(rgbd.color, rgbd.depth,
+                                          t->reader->info().camera, t->options)
+                              .value());
+    }
+    t->camera = t->images[0].camera;
+    return t;
+  }();
+  return tum;
+}
+
+// Integration of one TUM frame into a volume holding 29 others (alternately
+// integrated and de-integrated). Arguments: voxel size in 0.1 mm, threads.
+void BM_IntegrateTum(benchmark::State& state) {
+  const TumFrames* tum = Tum();
+  if (tum == nullptr) return state.SkipWithError("tum_fr1_xyz_300 not found");
+  TsdfVolume volume{Options(state)};
+  for (int i = 1; i < kNumTumFrames; ++i) {
+    CHECK(volume
+              .Integrate(tum->images[i].depth, tum->images[i].color,
+                         tum->camera, tum->poses[i])
+              .ok());
+  }
+  const FrameImages& frame = tum->images[0];
+  bool forward = true;
+  TsdfIntegrationSummary summary;
+  for (auto _ : state) {
+    const Status status =
+        forward ? volume.Integrate(frame.depth, frame.color, tum->camera,
+                                   tum->poses[0], &summary)
+                : volume.Deintegrate(frame.depth, frame.color, tum->camera,
+                                     tum->poses[0], &summary);
+    CHECK(status.ok());
+    forward = !forward;
+  }
+  state.counters["band_blocks"] = static_cast<double>(summary.num_band_blocks);
+  state.counters["updated_voxels"] =
+      static_cast<double>(summary.num_updated_voxels);
+  state.counters["blocks"] = static_cast<double>(volume.num_blocks());
+}
+BENCHMARK(BM_IntegrateTum)
+    ->ArgsProduct({{100, 40}, {1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
+// The fusion stage's work per frame (FuseFrames): read (PNG decoding),
+// preprocess and integrate the next TUM frame. Argument: threads of the
+// integration (the frame is read and preprocessed on one).
+void BM_FuseTumFrame(benchmark::State& state) {
+  const TumFrames* tum = Tum();
+  if (tum == nullptr) return state.SkipWithError("tum_fr1_xyz_300 not found");
+  TsdfOptions options;
+  options.num_threads = static_cast<int>(state.range(0));
+  TsdfVolume volume{options};
+  int i = 0;
+  for (auto _ : state) {
+    const RgbdFrame rgbd = tum->reader->ReadFrame(i).value();
+    const FrameImages images =
+        PreprocessFrame(rgbd.color, rgbd.depth, tum->reader->info().camera,
+                        tum->options)
+            .value();
+    CHECK(
+        volume
+            .Integrate(images.depth, images.color, images.camera, tum->poses[i])
+            .ok());
+    i = (i + 1) % tum->reader->NumFrames();
+  }
+  state.counters["blocks"] = static_cast<double>(volume.num_blocks());
+}
+BENCHMARK(BM_FuseTumFrame)
+    ->Arg(1)
+    ->Arg(2)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

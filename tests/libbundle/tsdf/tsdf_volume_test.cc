@@ -321,6 +321,168 @@ TEST(TsdfVolume, IntegrationIsIdenticalForOneAndTwoThreads) {
   }
 }
 
+// The update of tsdf_volume.h, voxel by voxel, as plainly as it is
+// described (the volume's loop is restructured to vectorise but must give
+// the same bits): every voxel of every allocated block is projected into the
+// depth camera (and the colour camera, when given) and updated.
+void ReferenceUpdate(const cv::Mat& depth, const cv::Mat& color,
+                     const CameraIntrinsics& camera,
+                     const Pose3d& world_from_cam,
+                     const Pose3d* world_from_color_cam, bool deintegrate,
+                     TsdfVolume* volume) {
+  const TsdfOptions& options = volume->options();
+  const Pose3d cam_from_world = world_from_cam.Inverse();
+  const Pose3d color_from_world = world_from_color_cam != nullptr
+                                      ? world_from_color_cam->Inverse()
+                                      : cam_from_world;
+  const double s = options.voxel_size;
+  auto to_float = [](const Vector3d& v) -> Vector3f { return v.cast<float>(); };
+  for (int64_t b = 0; b < volume->num_blocks(); ++b) {
+    TsdfBlock* block = volume->AllocateBlock(volume->block(b).index);
+    const Vector3d origin = (kTsdfBlockSize * block->index).cast<double>();
+    const Matrix3d r = cam_from_world.RotationMatrix();
+    const Matrix3d rc = color_from_world.RotationMatrix();
+    const Vector3f corner =
+        to_float(r * (s * origin) + cam_from_world.translation());
+    const Vector3f color_corner =
+        to_float(rc * (s * origin) + color_from_world.translation());
+    for (int z = 0; z < kTsdfBlockSize; ++z) {
+      for (int y = 0; y < kTsdfBlockSize; ++y) {
+        for (int x = 0; x < kTsdfBlockSize; ++x) {
+          const Vector3f row = corner +
+                               static_cast<float>(y) * to_float(s * r.col(1)) +
+                               static_cast<float>(z) * to_float(s * r.col(2));
+          const Vector3f p =
+              row + static_cast<float>(x) * to_float(s * r.col(0));
+          if (!(p.z() > 0.0f)) continue;
+          const float fx = static_cast<float>(camera.fx);
+          const float fy = static_cast<float>(camera.fy);
+          const float cx = static_cast<float>(camera.cx);
+          const float cy = static_cast<float>(camera.cy);
+          const float max_u = static_cast<float>(camera.width) - 0.5f;
+          const float max_v = static_cast<float>(camera.height) - 0.5f;
+          const float pu = fx * p.x() * (1.0f / p.z()) + cx;
+          const float pv = fy * p.y() * (1.0f / p.z()) + cy;
+          if (!(pu > -0.5f && pv > -0.5f && pu < max_u && pv < max_v)) continue;
+          const int u = static_cast<int>(pu + 0.5f);
+          const int v = static_cast<int>(pv + 0.5f);
+          const float d = depth.at<float>(v, u);
+          if (!(std::isfinite(d) && d > 0.0f && d >= options.min_depth &&
+                d <= options.max_depth)) {
+            continue;
+          }
+          const float mu = static_cast<float>(options.truncation) +
+                           static_cast<float>(options.truncation_per_metre) * d;
+          const float sdf = d - p.z();
+          if (sdf < -mu) continue;
+          const float tsdf = std::min(sdf, mu);
+          const float w = static_cast<float>(options.WeightAt(d));
+          TsdfVoxel& voxel = block->voxels[TsdfBlock::LinearIndex(x, y, z)];
+          Vector3f rgb = voxel.color;
+          if (!color.empty()) {
+            int color_v = v;
+            int color_u = u;
+            if (world_from_color_cam != nullptr) {
+              const Vector3f crow =
+                  color_corner +
+                  static_cast<float>(y) * to_float(s * rc.col(1)) +
+                  static_cast<float>(z) * to_float(s * rc.col(2));
+              const Vector3f q =
+                  crow + static_cast<float>(x) * to_float(s * rc.col(0));
+              if (q.z() > 0.0f) {
+                const float qu = fx * q.x() * (1.0f / q.z()) + cx;
+                const float qv = fy * q.y() * (1.0f / q.z()) + cy;
+                if (qu > -0.5f && qv > -0.5f && qu < max_u && qv < max_v) {
+                  color_v = static_cast<int>(qv + 0.5f);
+                  color_u = static_cast<int>(qu + 0.5f);
+                }
+              }
+            }
+            const cv::Vec3b& bgr = color.at<cv::Vec3b>(color_v, color_u);
+            rgb = Vector3f(bgr[2], bgr[1], bgr[0]);
+          }
+          const float old_weight = voxel.weight;
+          if (!deintegrate) {
+            const float new_weight = old_weight + w;
+            voxel.sdf = (old_weight * voxel.sdf + w * tsdf) / new_weight;
+            voxel.color = (old_weight * voxel.color + w * rgb) / new_weight;
+            voxel.weight =
+                std::min(new_weight, static_cast<float>(options.max_weight));
+          } else {
+            const float new_weight = old_weight - w;
+            if (new_weight <= 1e-6f * w) {
+              voxel = TsdfVoxel();
+            } else {
+              voxel.sdf = (old_weight * voxel.sdf - w * tsdf) / new_weight;
+              voxel.color = (old_weight * voxel.color - w * rgb) / new_weight;
+              voxel.weight = new_weight;
+            }
+          }
+        }
+      }
+    }
+  }
+}
+
+void ExpectSameVoxels(const TsdfVolume& a, const TsdfVolume& b,
+                      const std::string& what) {
+  ASSERT_EQ(a.num_blocks(), b.num_blocks()) << what;
+  for (int64_t i = 0; i < a.num_blocks(); ++i) {
+    ASSERT_EQ(a.block(i).index, b.block(i).index) << what;
+    ASSERT_EQ(std::memcmp(a.block(i).voxels.data(), b.block(i).voxels.data(),
+                          sizeof(TsdfVoxel) * kTsdfVoxelsPerBlock),
+              0)
+        << what << ": block " << i;
+  }
+}
+
+// The vectorised update gives the bits of the per-voxel description, for
+// integration onto observed voxels, two poses and de-integration. A frame
+// integrated into an empty volume, and again, has every block in its band.
+TEST(TsdfVolume, UpdateMatchesThePerVoxelDescription) {
+  const AnalyticScene scene;
+  const CameraIntrinsics camera = TestCamera();
+  const Pose3d pose = TestPoses(scene)[1];
+  const Pose3d color_pose =
+      pose * Pose3d(Eigen::Quaterniond(Eigen::AngleAxisd(
+                        1.0 * M_PI / 180.0, Vector3d(0.0, 1.0, 0.0))),
+                    Vector3d(0.004, 0.0, 0.0));
+  cv::Mat depth, unused;
+  scene.Render(camera, pose, 3.0, &depth, &unused);
+  // A textured colour image, so a wrong pixel shows.
+  cv::Mat color(depth.size(), CV_8UC3);
+  cv::RNG rng(7);
+  rng.fill(color, cv::RNG::UNIFORM, 0, 256);
+  for (const bool two_poses : {false, true}) {
+    for (const bool with_color : {true, false}) {
+      const cv::Mat c = with_color ? color : cv::Mat();
+      const Pose3d* cp = two_poses ? &color_pose : nullptr;
+      TsdfVolume fast{TsdfOptions()};
+      TsdfVolume reference{TsdfOptions()};
+      const std::string what =
+          std::string(two_poses ? "two poses" : "one pose") +
+          (with_color ? ", colour" : ", no colour");
+      for (int k = 0; k < 2; ++k) {
+        ASSERT_TRUE((two_poses ? fast.Integrate(depth, c, camera, pose, *cp)
+                               : fast.Integrate(depth, c, camera, pose))
+                        .ok());
+        for (int64_t b = reference.num_blocks(); b < fast.num_blocks(); ++b) {
+          reference.AllocateBlock(fast.block(b).index);
+        }
+        ReferenceUpdate(depth, c, camera, pose, cp, /*deintegrate=*/false,
+                        &reference);
+        ExpectSameVoxels(fast, reference, what + ", integrated");
+      }
+      ASSERT_TRUE((two_poses ? fast.Deintegrate(depth, c, camera, pose, *cp)
+                             : fast.Deintegrate(depth, c, camera, pose))
+                      .ok());
+      ReferenceUpdate(depth, c, camera, pose, cp, /*deintegrate=*/true,
+                      &reference);
+      ExpectSameVoxels(fast, reference, what + ", de-integrated");
+    }
+  }
+}
+
 // Fraction of the observed voxels within half a voxel of the surface whose
 // colour is not the colour of the nearest surface (sphere or wall).
 double WrongColorFraction(const AnalyticScene& scene,
