@@ -9,6 +9,7 @@
 #include <limits>
 #include <sstream>
 
+#include "libbundle/tsdf/internal/band_cells.h"
 #include "libbundle/tsdf/internal/voxel_update.h"
 #include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
@@ -20,98 +21,6 @@ namespace {
 
 int FloorDiv(int value, int divisor) {
   return value >= 0 ? value / divisor : -((-value + divisor - 1) / divisor);
-}
-
-// Block coordinates packed into 21 bits each (offset), so that sorting the
-// keys sorts the coordinates lexicographically (x, then y, then z).
-constexpr int64_t kKeyOffset = int64_t{1} << 20;
-constexpr int kMaxKeyCoord = (1 << 20) - 1;
-
-uint64_t PackIndex(const Vector3i& index) {
-  return (static_cast<uint64_t>(index.x() + kKeyOffset) << 42) |
-         (static_cast<uint64_t>(index.y() + kKeyOffset) << 21) |
-         static_cast<uint64_t>(index.z() + kKeyOffset);
-}
-
-Vector3i UnpackIndex(uint64_t key) {
-  constexpr uint64_t kMask = (uint64_t{1} << 21) - 1;
-  return Vector3i(
-      static_cast<int>(static_cast<int64_t>(key >> 42) - kKeyOffset),
-      static_cast<int>(static_cast<int64_t>((key >> 21) & kMask) - kKeyOffset),
-      static_cast<int>(static_cast<int64_t>(key & kMask) - kKeyOffset));
-}
-
-// Collects the block cells of the rays of a few image rows. A small
-// direct-mapped cache drops most repeats (neighbouring rays cross the same
-// blocks) before the final sort.
-class CellCollector {
- public:
-  explicit CellCollector(std::vector<uint64_t>* keys) : keys_(keys) {
-    cache_.fill(~uint64_t{0});
-  }
-  void Add(const Vector3i& cell) {
-    if (cell.cwiseAbs().maxCoeff() > kMaxKeyCoord) return;  // ~80 km away
-    const uint64_t key = PackIndex(cell);
-    uint64_t& slot = cache_[(key * 0x9E3779B97F4A7C15ull) >> (64 - kCacheBits)];
-    if (slot == key) return;
-    slot = key;
-    keys_->push_back(key);
-  }
-
- private:
-  static constexpr int kCacheBits = 10;
-  std::array<uint64_t, size_t{1} << kCacheBits> cache_;
-  std::vector<uint64_t>* keys_;
-};
-
-// floor(x) as an int, for |x| < 2^30 (beyond, the result is clamped there:
-// such cells lie past kMaxKeyCoord and are dropped). std::floor is a libm
-// call on the baseline x86-64 ISA (no SSE4.1 rounding); this is the same
-// value at a fraction of the cost.
-inline int FloorToInt(double x) {
-  constexpr double kLimit = 1073741824.0;  // 2^30
-  x = std::min(std::max(x, -kLimit), kLimit);
-  const int i = static_cast<int>(x);  // truncation towards zero
-  return x < static_cast<double>(i) ? i - 1 : i;
-}
-
-// Adds the unit cells a 3-D DDA (Amanatides & Woo 1987) visits on the
-// segment from `a` to `b` (grid units).
-void AddCellsOnSegment(const Vector3d& a, const Vector3d& b,
-                       CellCollector* cells) {
-  Vector3i cell(FloorToInt(a.x()), FloorToInt(a.y()), FloorToInt(a.z()));
-  const Vector3i end(FloorToInt(b.x()), FloorToInt(b.y()), FloorToInt(b.z()));
-  const Vector3d dir = b - a;
-  Vector3i step;
-  Vector3d t_max;
-  Vector3d t_delta;
-  for (int axis = 0; axis < 3; ++axis) {
-    if (dir[axis] > 0.0) {
-      step[axis] = 1;
-      t_max[axis] = (cell[axis] + 1 - a[axis]) / dir[axis];
-      t_delta[axis] = 1.0 / dir[axis];
-    } else if (dir[axis] < 0.0) {
-      step[axis] = -1;
-      t_max[axis] = (cell[axis] - a[axis]) / dir[axis];
-      t_delta[axis] = -1.0 / dir[axis];
-    } else {
-      step[axis] = 0;
-      t_max[axis] = std::numeric_limits<double>::infinity();
-      t_delta[axis] = std::numeric_limits<double>::infinity();
-    }
-  }
-  // A segment crosses at most |end - cell|_1 cell boundaries.
-  const int max_steps = (end - cell).cwiseAbs().sum() + 1;
-  for (int i = 0; i < max_steps; ++i) {
-    cells->Add(cell);
-    if (cell == end) break;
-    int axis = 0;
-    if (t_max[1] < t_max[axis]) axis = 1;
-    if (t_max[2] < t_max[axis]) axis = 2;
-    if (t_max[axis] > 1.0) break;
-    cell[axis] += step[axis];
-    t_max[axis] += t_delta[axis];
-  }
 }
 
 void SortUnique(std::vector<uint64_t>* keys) {
@@ -392,34 +301,27 @@ std::vector<Vector3i> TsdfVolume::BandBlocks(
   // The ray's x per column (the same division for every row).
   std::vector<double> ray_x(camera.width);
   for (int u = 0; u < camera.width; ++u) ray_x[u] = (u - camera.cx) / camera.fx;
+  internal::BandGeometry geometry;
+  geometry.rotation = rotation;
+  geometry.to_block = to_block;
+  geometry.translation_in_grid =
+      translation * to_block + Vector3d::Constant(half_voxel_in_blocks);
+  geometry.truncation = options_.truncation;
+  geometry.truncation_per_metre = options_.truncation_per_metre;
   std::vector<std::vector<uint64_t>> strips(num_strips);
-  ParallelForBlocks(
-      0, camera.height, kStripRows, options_.num_threads,
-      [&](int64_t first_row, int64_t end_row, int64_t strip) {
-        if (InterruptSignal() != 0) return;  // the caller reports it
-        std::vector<uint64_t>& keys = strips[strip];
-        CellCollector cells(&keys);
-        for (int64_t v = first_row; v < end_row; ++v) {
-          const float* depth_row = pixel_depth + v * camera.width;
-          const double ray_y = (v - camera.cy) / camera.fy;
-          for (int u = 0; u < camera.width; ++u) {
-            const float d = depth_row[u];
-            if (!(d > 0.0f)) continue;  // not integrated
-            const double mu = options_.TruncationAt(d);
-            const Vector3d ray(ray_x[u], ray_y, 1.0);
-            const double z_near = std::max(d - mu, 0.0);
-            const double z_far = d + mu;
-            const Vector3d near_in_world =
-                rotation * (ray * z_near) + translation;
-            const Vector3d far_in_world =
-                rotation * (ray * z_far) + translation;
-            const Vector3d offset = Vector3d::Constant(half_voxel_in_blocks);
-            AddCellsOnSegment(near_in_world * to_block + offset,
-                              far_in_world * to_block + offset, &cells);
-          }
-        }
-        SortUnique(&keys);
-      });
+  auto add_strip = [&](int64_t first_row, int64_t end_row, int64_t strip) {
+    if (InterruptSignal() != 0) return;  // the caller reports it
+    std::vector<uint64_t>& keys = strips[strip];
+    internal::CellCollector cells(&keys);
+    for (int64_t v = first_row; v < end_row; ++v) {
+      internal::AddRowCells(pixel_depth + v * camera.width, camera.width,
+                            ray_x.data(), (v - camera.cy) / camera.fy, geometry,
+                            &cells);
+    }
+    SortUnique(&keys);
+  };
+  ParallelForBlocks(0, camera.height, kStripRows, options_.num_threads,
+                    add_strip);
   std::vector<uint64_t> keys;
   size_t total = 0;
   for (const auto& strip : strips) total += strip.size();
@@ -429,7 +331,9 @@ std::vector<Vector3i> TsdfVolume::BandBlocks(
   }
   SortUnique(&keys);
   std::vector<Vector3i> band(keys.size());
-  for (size_t i = 0; i < keys.size(); ++i) band[i] = UnpackIndex(keys[i]);
+  for (size_t i = 0; i < keys.size(); ++i) {
+    band[i] = internal::UnpackCell(keys[i]);
+  }
   return band;
 }
 
