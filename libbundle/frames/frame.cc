@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
@@ -11,6 +12,46 @@ namespace bundle {
 namespace {
 
 constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+bool SameLens(const CameraIntrinsics& a, const CameraIntrinsics& b) {
+  return a.width == b.width && a.height == b.height && a.fx == b.fx &&
+         a.fy == b.fy && a.cx == b.cx && a.cy == b.cy && a.k1 == b.k1 &&
+         a.k2 == b.k2 && a.p1 == b.p1 && a.p2 == b.p2 && a.k3 == b.k3;
+}
+
+// The undistortion maps of `camera` and the mask of the undistorted pixels
+// that come from inside the raw image. A sequence has one camera, so the
+// last camera's maps are kept (a pure cache: computing them took ~3 ms of a
+// frame's preprocessing, twice per run). The maps are shared read-only; the
+// mask is a copy the caller owns.
+void UndistortionMapsAndMask(const CameraIntrinsics& camera, cv::Mat* map_x,
+                             cv::Mat* map_y, cv::Mat* valid_mask) {
+  struct Cache {
+    std::mutex mutex;
+    bool filled = false;
+    CameraIntrinsics camera;
+    cv::Mat map_x;
+    cv::Mat map_y;
+    cv::Mat valid_mask;
+  };
+  static Cache* const cache = new Cache;  // never destroyed (style guide)
+  std::lock_guard<std::mutex> lock(cache->mutex);
+  if (!cache->filled || !SameLens(cache->camera, camera)) {
+    cache->camera = camera;
+    // Fresh buffers: callers may still read the previous maps.
+    cache->map_x = cv::Mat();
+    cache->map_y = cv::Mat();
+    cache->valid_mask = cv::Mat();
+    camera.UndistortionMaps(&cache->map_x, &cache->map_y);
+    const cv::Mat ones(camera.height, camera.width, CV_8UC1, cv::Scalar(255));
+    cv::remap(ones, cache->valid_mask, cache->map_x, cache->map_y,
+              cv::INTER_NEAREST, cv::BORDER_CONSTANT, cv::Scalar(0));
+    cache->filled = true;
+  }
+  *map_x = cache->map_x;
+  *map_y = cache->map_y;
+  *valid_mask = cache->valid_mask.clone();
+}
 
 std::string SizeString(const cv::Mat& m) {
   return std::to_string(m.cols) + "x" + std::to_string(m.rows);
@@ -89,13 +130,10 @@ StatusOr<FrameImages> PreprocessFrame(const cv::Mat& color,
     images.camera = camera.Undistorted();
     cv::Mat map_x;
     cv::Mat map_y;
-    camera.UndistortionMaps(&map_x, &map_y);
+    UndistortionMapsAndMask(camera, &map_x, &map_y, &images.valid_mask);
     // Replicated borders: a black border would be a strong edge.
     cv::remap(color, images.color, map_x, map_y, cv::INTER_LINEAR,
               cv::BORDER_REPLICATE);
-    const cv::Mat ones(color.size(), CV_8UC1, cv::Scalar(255));
-    cv::remap(ones, images.valid_mask, map_x, map_y, cv::INTER_NEAREST,
-              cv::BORDER_CONSTANT, cv::Scalar(0));
     if (options.depth_distorted) {
       // Nearest neighbour: interpolating depth would invent surfaces between
       // foreground and background.
