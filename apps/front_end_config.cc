@@ -69,6 +69,8 @@ Status ReadFeatures(const ConfigSection& s, FeatureOptions* f) {
       s.Get("sift_contrast_threshold", &f->sift_contrast_threshold));
   BUNDLE_RETURN_IF_ERROR(s.Get("sift_edge_threshold", &f->sift_edge_threshold));
   BUNDLE_RETURN_IF_ERROR(s.Get("sift_sigma", &f->sift_sigma));
+  BUNDLE_RETURN_IF_ERROR(s.Get("sift_first_octave", &f->sift_first_octave));
+  BUNDLE_RETURN_IF_ERROR(s.Get("sift_oversample", &f->sift_oversample));
   BUNDLE_RETURN_IF_ERROR(s.Get("orb_num_levels", &f->orb_num_levels));
   BUNDLE_RETURN_IF_ERROR(s.Get("orb_scale_factor", &f->orb_scale_factor));
   BUNDLE_RETURN_IF_ERROR(s.Get("orb_fast_threshold", &f->orb_fast_threshold));

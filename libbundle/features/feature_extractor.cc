@@ -55,26 +55,73 @@ Keypoint ToKeypoint(const cv::KeyPoint& kp, const Vector3d& point_in_cam) {
   return out;
 }
 
-// SIFT in one pass: detectAndCompute describes every detected key from the
+// SIFT in one pass: detectAndCompute describes the detected keys from the
 // scale space it detected them in, and the best max_num_features keys with
 // depth keep their rows. detect() followed by compute() on the kept keys
 // built the Gaussian pyramid (on the doubled image) twice: 43 of 129 ms CPU
-// per 640x480 TUM frame went into the second build, while describing the
-// ~1000 extra keys costs a few ms. The descriptors are the same bits as
-// compute()'s whenever a kept key lies in the doubled octave (compute()
-// starts its pyramid at the lowest octave among the keys it is given).
+// per 640x480 TUM frame went into the second build. The descriptors are the
+// same bits as compute()'s whenever a kept key lies in the doubled octave
+// (compute() starts its pyramid at the lowest octave among the keys it is
+// given). With sift_oversample, the detector's own response budget
+// (nfeatures: KeyPointsFilter::retainBest before the descriptors) keeps
+// OpenCV from describing keys that could never be kept.
+//
+// sift_first_octave = 0: OpenCV 4.6 always doubles the image first
+// (createInitialImage with firstOctave = -1 is hard-coded), so SIFT runs on
+// the image halved by area averaging; its doubled first octave then has the
+// full resolution's pixel grid: pixel j of it is pixel j of the full image
+// (the halving averages pixels 2i, 2i + 1; the doubling samples the halved
+// image at j / 2 - 1/4), and OpenCV reports it at j / 2. The blur the
+// halving (box, sigma 0.5 px) and the linear doubling (0.87 px) add to the
+// camera's 0.5 px is 1.12 px where OpenCV assumes 1 px for a doubled image,
+// so the first octave starts at sigma 1.68 px instead of the full image's
+// 1.6 px: nearly the full image's octave-0 scale space, at a quarter of the
+// doubled image's cost.
 Status DetectAndDescribeSift(cv::Feature2D& sift, const FrameImages& images,
                              const cv::Mat& mask, const FeatureOptions& options,
                              std::vector<Keypoint>* keypoints,
                              cv::Mat* descriptors) {
   std::vector<cv::KeyPoint> detected;
   cv::Mat described;
-  sift.detectAndCompute(images.gray, mask, detected, described);
+  if (options.sift_first_octave == 0) {
+    cv::Mat half;
+    cv::resize(images.gray, half,
+               cv::Size(std::max(1, images.gray.cols / 2),
+                        std::max(1, images.gray.rows / 2)),
+               0, 0, cv::INTER_AREA);
+    sift.detectAndCompute(half, cv::noArray(), detected, described);
+    const float scale_x = static_cast<float>(images.gray.cols) / half.cols;
+    const float scale_y = static_cast<float>(images.gray.rows) / half.rows;
+    for (cv::KeyPoint& kp : detected) {
+      // Half-image coordinates h (OpenCV's, see above) to full-resolution
+      // pixels: (h + 1/4) * scale - 1/2, i.e. 2 h for an even size.
+      kp.pt.x = (kp.pt.x + 0.25f) * scale_x - 0.5f;
+      kp.pt.y = (kp.pt.y + 0.25f) * scale_y - 0.5f;
+      kp.size *= 0.5f * (scale_x + scale_y);
+      // Packed octave (low byte, signed) one up: octave -1 of the halved
+      // image is octave 0 of the full one.
+      int octave = kp.octave & 255;
+      octave = octave < 128 ? octave : (-128 | octave);
+      kp.octave = (kp.octave & ~255) | ((octave + 1) & 255);
+    }
+  } else {
+    sift.detectAndCompute(images.gray, mask, detected, described);
+  }
   if (described.rows != static_cast<int>(detected.size())) {
     return InternalError("SIFT gave " + std::to_string(described.rows) +
                          " descriptors for " + std::to_string(detected.size()) +
                          " keypoints");
   }
+  // The mask at the full resolution (OpenCV's runByPixelsMask rounding),
+  // where SIFT did not take it.
+  const bool check_mask = options.sift_first_octave == 0 && !mask.empty();
+  auto in_mask = [&](const cv::KeyPoint& kp) {
+    if (!check_mask) return true;
+    const int u = static_cast<int>(kp.pt.x + 0.5f);
+    const int v = static_cast<int>(kp.pt.y + 0.5f);
+    return u >= 0 && v >= 0 && u < mask.cols && v < mask.rows &&
+           mask.at<uint8_t>(v, u) != 0;
+  };
   std::vector<int> order(detected.size());
   for (size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
   std::sort(order.begin(), order.end(), [&](int a, int b) {
@@ -85,6 +132,7 @@ Status DetectAndDescribeSift(cv::Feature2D& sift, const FrameImages& images,
   for (const int k : order) {
     if (static_cast<int>(rows.size()) >= options.max_num_features) break;
     const cv::KeyPoint& kp = detected[k];
+    if (!in_mask(kp)) continue;
     const float d =
         DepthAt(images.depth, kp.pt.x, kp.pt.y, options.depth_radius);
     if (!IsValidDepth(d)) continue;
@@ -146,6 +194,15 @@ bool FeatureOptions::Validate(std::string* error,
   if (!(sift_sigma > 0.0)) {
     return ValidationError(error, p + "sift_sigma", sift_sigma, "must be > 0");
   }
+  if (sift_first_octave != -1 && sift_first_octave != 0) {
+    return ValidationError(error, p + "sift_first_octave", sift_first_octave,
+                           "must be -1 (doubled image) or 0");
+  }
+  if (!(sift_oversample == 0.0 || sift_oversample >= 1.0) ||
+      !std::isfinite(sift_oversample)) {
+    return ValidationError(error, p + "sift_oversample", sift_oversample,
+                           "must be 0 (describe every key) or >= 1");
+  }
   if (orb_num_levels < 1) {
     return ValidationError(error, p + "orb_num_levels", orb_num_levels,
                            "must be >= 1");
@@ -185,8 +242,13 @@ Status ExtractFeatures(const FrameImages& images, const FeatureOptions& options,
   }
   cv::Ptr<cv::Feature2D> detector;
   if (options.type == FeatureType::kSift) {
+    const int budget =
+        options.sift_oversample > 0.0
+            ? static_cast<int>(
+                  std::ceil(options.sift_oversample * options.max_num_features))
+            : 0;
     detector = cv::SIFT::create(
-        0, options.sift_octave_layers, options.sift_contrast_threshold,
+        budget, options.sift_octave_layers, options.sift_contrast_threshold,
         options.sift_edge_threshold, options.sift_sigma);
   } else {
     const int wanted = static_cast<int>(

@@ -36,6 +36,19 @@ struct FeatureOptions {
   double sift_contrast_threshold = 0.04;
   double sift_edge_threshold = 10.0;
   double sift_sigma = 1.6;
+  // First octave of the SIFT scale space: -1 = the image upsampled 2x (Lowe;
+  // OpenCV always does this), 0 = the image at its own resolution, which
+  // builds a quarter of the pyramid and finds no keys below ~1.6 px scale.
+  // Octave 0 detects and describes on the image halved (area average) with
+  // OpenCV's doubled first octave: the same scale space up to the halving's
+  // rounding, keys mapped back to full-resolution pixels and octaves.
+  int sift_first_octave = -1;
+  // Only the strongest ceil(sift_oversample * max_num_features) detections
+  // (by response, before the mask and depth checks) get descriptors; the
+  // other keys are dropped before OpenCV describes them. 0 = describe every
+  // detection. The result equals describing all whenever the kept keys lie
+  // among those strongest ones.
+  double sift_oversample = 2.0;
   // ORB (Rublee et al. 2011). The detector is asked for
   // orb_oversample * max_num_features keys so that enough survive the depth
   // check.

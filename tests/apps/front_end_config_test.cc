@@ -48,6 +48,8 @@ FrontEndOptions Poisoned() {
   e.sift_contrast_threshold += 17.0;
   e.sift_edge_threshold += 17.0;
   e.sift_sigma += 17.0;
+  e.sift_first_octave += 17;
+  e.sift_oversample += 17.0;
   e.orb_num_levels += 17;
   e.orb_scale_factor += 17.0;
   e.orb_fast_threshold += 17;
@@ -129,6 +131,8 @@ void ExpectDefaults(const FrontEndOptions& read) {
                features.sift_contrast_threshold);
   EXPECT_FIELD("features.sift_edge_threshold", features.sift_edge_threshold);
   EXPECT_FIELD("features.sift_sigma", features.sift_sigma);
+  EXPECT_FIELD("features.sift_first_octave", features.sift_first_octave);
+  EXPECT_FIELD("features.sift_oversample", features.sift_oversample);
   EXPECT_FIELD("features.orb_num_levels", features.orb_num_levels);
   EXPECT_FIELD("features.orb_scale_factor", features.orb_scale_factor);
   EXPECT_FIELD("features.orb_fast_threshold", features.orb_fast_threshold);

@@ -1,4 +1,5 @@
 #include <cmath>
+#include <iostream>
 #include <set>
 
 #include <gtest/gtest.h>
@@ -21,17 +22,21 @@ void MakeImages(cv::Mat* color, cv::Mat* depth, int seed = 1) {
   (*depth)(cv::Rect(0, 0, 160, 480)).setTo(0.0f);
 }
 
-Frame MakeTestFrame(FeatureType type, int max_features, int seed = 1) {
+Frame MakeTestFrame(const FeatureOptions& options, int seed = 1) {
   cv::Mat color;
   cv::Mat depth;
   MakeImages(&color, &depth, seed);
-  FeatureOptions options;
-  options.type = type;
-  options.max_num_features = max_features;
   StatusOr<Frame> frame =
       MakeFrame(color, depth, CameraIntrinsics(), FrameOptions(), options);
   CHECK(frame.ok()) << frame.status().ToString();
   return std::move(frame).value();
+}
+
+Frame MakeTestFrame(FeatureType type, int max_features, int seed = 1) {
+  FeatureOptions options;
+  options.type = type;
+  options.max_num_features = max_features;
+  return MakeTestFrame(options, seed);
 }
 
 TEST(FeatureOptions, ValidateNamesTheKey) {
@@ -41,6 +46,19 @@ TEST(FeatureOptions, ValidateNamesTheKey) {
   options.max_num_features = 0;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "features.max_num_features = 0; must be > 0");
+  options = FeatureOptions();
+  options.sift_first_octave = 1;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error,
+            "features.sift_first_octave = 1; must be -1 (doubled image) or 0");
+  options = FeatureOptions();
+  options.sift_oversample = 0.5;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error,
+            "features.sift_oversample = 0.5; must be 0 (describe every key) or "
+            ">= 1");
+  options.sift_oversample = 0.0;
+  EXPECT_TRUE(options.Validate(&error));
   FeatureType type;
   EXPECT_TRUE(ParseFeatureType("orb", &type));
   EXPECT_EQ(type, FeatureType::kOrb);
@@ -78,6 +96,60 @@ TEST(FeatureExtractor, DeterministicRunToRun) {
     EXPECT_EQ(a.keypoints[k].pixel, b.keypoints[k].pixel);
   }
   EXPECT_EQ(cv::norm(a.descriptors, b.descriptors, cv::NORM_INF), 0.0);
+}
+
+// The descriptor budget only skips keys that could not be kept: the same
+// keys and descriptor bits as describing every detection.
+TEST(FeatureExtractor, DescriptorBudgetKeepsTheSameKeys) {
+  for (const int first_octave : {-1, 0}) {
+    FeatureOptions all;
+    all.max_num_features = 300;
+    all.sift_first_octave = first_octave;
+    all.sift_oversample = 0.0;
+    FeatureOptions budget = all;
+    budget.sift_oversample = 2.0;
+    const Frame a = MakeTestFrame(all);
+    const Frame b = MakeTestFrame(budget);
+    ASSERT_EQ(a.keypoints.size(), b.keypoints.size()) << first_octave;
+    for (size_t k = 0; k < a.keypoints.size(); ++k) {
+      EXPECT_EQ(a.keypoints[k].pixel, b.keypoints[k].pixel);
+      EXPECT_EQ(a.keypoints[k].octave, b.keypoints[k].octave);
+    }
+    EXPECT_EQ(cv::norm(a.descriptors, b.descriptors, cv::NORM_INF), 0.0);
+  }
+}
+
+// SIFT from the image's own resolution finds the keys of the doubled-image
+// scale space that are coarser than its first octave, at the same
+// full-resolution pixels (within the doubled path's quarter-pixel offset and
+// the halving's rounding), with octave 0 as its finest.
+TEST(FeatureExtractor, FirstOctaveZeroKeepsFullResolutionPixels) {
+  FeatureOptions doubled;
+  doubled.max_num_features = 2000;
+  FeatureOptions own = doubled;
+  own.sift_first_octave = 0;
+  const Frame a = MakeTestFrame(doubled);
+  const Frame b = MakeTestFrame(own);
+  ASSERT_GT(b.keypoints.size(), 100u);
+  EXPECT_EQ(b.descriptors.rows, static_cast<int>(b.keypoints.size()));
+  int num_matched = 0;
+  for (const Keypoint& kp : b.keypoints) {
+    EXPECT_GE(kp.octave & 255, 0);
+    EXPECT_LT(kp.octave & 255, 128);  // no negative octave
+    EXPECT_GE(kp.pixel.x(), 159.0f);  // depth is missing left of it
+    EXPECT_NEAR(kp.point_in_cam.z(), 1.2, 1e-4);
+    for (const Keypoint& other : a.keypoints) {
+      if ((other.pixel - kp.pixel).norm() < 1.0f &&
+          std::abs(other.size / kp.size - 1.0f) < 0.25f) {
+        ++num_matched;
+        break;
+      }
+    }
+  }
+  std::cout << num_matched << " of " << b.keypoints.size()
+            << " keys from octave 0 are keys of the doubled scale space ("
+            << a.keypoints.size() << " keys)\n";
+  EXPECT_GT(num_matched, 0.7 * b.keypoints.size());
 }
 
 TEST(FeatureMatcher, MatchesAnImageToItselfOneToOne) {
