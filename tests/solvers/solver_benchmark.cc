@@ -4,12 +4,22 @@
 // Each run solves from the same perturbed start; counters report the final
 // cost, iterations, and seconds per iteration.
 //   build-*/benchmarks/solver_benchmark --benchmark_filter='/200/1'
+// BM_TimeToSameCost solves with GN + PCG and with Ceres LM (sparse normal
+// Cholesky) from the same start and reports, for each, the wall time from
+// the Solve() call (problem set-up included) until its cost first reached
+// the higher of the two final costs, and their ratio (issue 18: time to
+// the same cost, not time per iteration).
+//   solver_benchmark --benchmark_filter='TimeToSameCost/poses:1000/dense:1'
+// BM_Linearize times one evaluation of cost, gradient and normal equations.
+#include <algorithm>
+#include <limits>
 #include <map>
 #include <memory>
 #include <tuple>
 
 #include <benchmark/benchmark.h>
 
+#include "solvers/nlls_evaluator.h"
 #include "solvers/solver.h"
 #include "tests/solvers/synthetic_scene.h"
 
@@ -119,6 +129,88 @@ BENCHMARK(BM_Solve)
     ->ArgNames({"poses", "dense", "solver"})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
+
+// Wall time from the Solve() call until the cost first reached `target`
+// (set-up before the first iteration included); infinity if never.
+double TimeToCost(const SolverSummary& summary, double target) {
+  if (summary.per_iteration.empty()) {
+    return std::numeric_limits<double>::infinity();
+  }
+  // What Solve() spent outside the minimiser's clock (Ceres: building the
+  // ceres::Problem); ~0 for the hand-written solvers.
+  const double setup =
+      std::max(0.0, summary.total_time_s -
+                        summary.per_iteration.back().cumulative_time_s);
+  for (const IterationSummary& it : summary.per_iteration) {
+    if (it.cost <= target) return setup + it.cumulative_time_s;
+  }
+  return std::numeric_limits<double>::infinity();
+}
+
+void BM_TimeToSameCost(benchmark::State& state) {
+  const int num_poses = static_cast<int>(state.range(0));
+  const bool dense = state.range(1) != 0;
+  Fixture* fixture = GetFixture(num_poses, dense);
+  const SolverOptions gn = OptionsFor(kGnPcg);
+  const SolverOptions ceres = OptionsFor(kCeres);
+  SolverSummary gn_summary;
+  SolverSummary ceres_summary;
+  for (auto _ : state) {
+    for (int i = 0; i < num_poses; ++i) {
+      fixture->bundle.problem.SetPose(i, fixture->initial[i]);
+    }
+    gn_summary = Solve(gn, &fixture->problem);
+    for (int i = 0; i < num_poses; ++i) {
+      fixture->bundle.problem.SetPose(i, fixture->initial[i]);
+    }
+    ceres_summary = Solve(ceres, &fixture->problem);
+  }
+  // The cost both reached (relative slack for the last digits).
+  const double target =
+      std::max(gn_summary.final_cost, ceres_summary.final_cost) * (1 + 1e-9);
+  const double gn_time = TimeToCost(gn_summary, target);
+  const double ceres_time = TimeToCost(ceres_summary, target);
+  state.counters["target_cost"] = target;
+  state.counters["gn_pcg_final_cost"] = gn_summary.final_cost;
+  state.counters["ceres_final_cost"] = ceres_summary.final_cost;
+  state.counters["gn_pcg_s"] = gn_time;
+  state.counters["ceres_s"] = ceres_time;
+  state.counters["gn_pcg_total_s"] = gn_summary.total_time_s;
+  state.counters["ceres_total_s"] = ceres_summary.total_time_s;
+  state.counters["speedup"] = ceres_time / gn_time;
+}
+
+BENCHMARK(BM_TimeToSameCost)
+    ->ArgsProduct({{50, 200, 1000}, {0, 1}})
+    ->ArgNames({"poses", "dense"})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
+// One Linearize (cost, gradient, assembled normal equations) at the start.
+void BM_Linearize(benchmark::State& state) {
+  const int num_poses = static_cast<int>(state.range(0));
+  const bool dense = state.range(1) != 0;
+  const int threads = static_cast<int>(state.range(2));
+  Fixture* fixture = GetFixture(num_poses, dense);
+  for (int i = 0; i < num_poses; ++i) {
+    fixture->bundle.problem.SetPose(i, fixture->initial[i]);
+  }
+  const NllsEvaluator evaluator(&fixture->problem, threads);
+  BlockSparseSymmetricMatrix H = evaluator.CreateHessian();
+  Eigen::VectorXd gradient;
+  double cost = 0.0;
+  for (auto _ : state) {
+    evaluator.Linearize(&cost, &gradient, &H, false, nullptr);
+    benchmark::DoNotOptimize(H.values().data());
+  }
+  state.counters["cost"] = cost;
+  state.counters["residuals"] = static_cast<double>(evaluator.NumResiduals());
+}
+
+BENCHMARK(BM_Linearize)
+    ->ArgsProduct({{200, 1000}, {1}, {1, 2}})
+    ->ArgNames({"poses", "dense", "threads"})
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace bundle
