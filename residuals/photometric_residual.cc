@@ -1,5 +1,8 @@
 #include "residuals/photometric_residual.h"
 
+#include <algorithm>
+#include <cmath>
+
 #include <ceres/autodiff_cost_function.h>
 
 namespace bundle {
@@ -63,6 +66,75 @@ bool PhotometricResidualAnalytic::Evaluate(const double* world_from_cam_i,
     J.tail<3>() = g_t;
   }
   return true;
+}
+
+void PhotometricPairAnalytic::Evaluate(const double* world_from_cam_i,
+                                       const double* world_from_cam_j,
+                                       const int* pixels_j, int num_rows,
+                                       const DenseAssociation* frozen,
+                                       double* residuals, double* u,
+                                       DenseAssociation* association) const {
+  const DenseFrame& frame_i = *frame_i_;
+  const DenseFrame& frame_j = *frame_j_;
+  for (int k = 0; k < num_rows; ++k) residuals[k] = 0.0;
+  if (u != nullptr) {
+    std::fill(u, u + static_cast<std::size_t>(kDensePairFactorRank) * num_rows,
+              0.0);
+  }
+  if (association != nullptr) {
+    std::fill(association, association + num_rows, kNoAssociation);
+  }
+  if (frame_j.gradient_u.empty() || frame_i.gradient_u.empty()) return;
+  const DensePairPoses poses(world_from_cam_i, world_from_cam_j);
+  const CameraIntrinsics& camera = frame_i.camera;
+  const int width = frame_i.width;
+  for (int k = 0; k < num_rows; ++k) {
+    const std::size_t pixel_j = static_cast<std::size_t>(pixels_j[k]);
+    if (!frame_j.HasValidDepth(pixel_j)) continue;
+    const double reference = internal::GradientMagnitude(frame_j, pixel_j);
+    if (!std::isfinite(reference)) continue;
+    Eigen::Vector3d world;
+    const Eigen::Vector3d q =
+        poses.IntoCamI(frame_j.PointInCam(pixel_j), &world);
+    double r = 0.0;
+    double dg_du = 0.0;
+    double dg_dv = 0.0;
+    std::size_t cell = 0;
+    if (frozen != nullptr) {
+      if (frozen[k] == kNoAssociation) continue;
+      double pixel[2];
+      if (!camera.Project(q.data(), pixel)) continue;
+      cell = static_cast<std::size_t>(frozen[k]);
+      const int iu = static_cast<int>(cell % width);
+      const int iv = static_cast<int>(cell / width);
+      const double g00 = internal::GradientMagnitude(frame_i, cell);
+      const double g10 = internal::GradientMagnitude(frame_i, cell + 1);
+      const double g01 = internal::GradientMagnitude(frame_i, cell + width);
+      const double g11 = internal::GradientMagnitude(frame_i, cell + width + 1);
+      const double a = pixel[0] - iu;
+      const double b = pixel[1] - iv;
+      r = (1.0 - b) * ((1.0 - a) * g00 + a * g10) +
+          b * ((1.0 - a) * g01 + a * g11) - reference;
+      dg_du = (1.0 - b) * (g10 - g00) + b * (g11 - g01);
+      dg_dv = (1.0 - a) * (g01 - g00) + a * (g11 - g10);
+    } else if (!internal::Photometric(frame_i, q, reference, options_, &r,
+                                      &dg_du, &dg_dv, &cell)) {
+      continue;
+    }
+    residuals[k] = r;
+    if (association != nullptr) {
+      association[k] = static_cast<DenseAssociation>(cell);
+    }
+    if (u != nullptr) {
+      const double inv_z = 1.0 / q.z();
+      Eigen::Matrix<double, 2, 3> dpi_dq;
+      dpi_dq << camera.fx * inv_z, 0.0, -camera.fx * q.x() * inv_z * inv_z, 0.0,
+          camera.fy * inv_z, -camera.fy * q.y() * inv_z * inv_z;
+      const Eigen::Vector3d dr_dworld =
+          poses.R_i * (dpi_dq.transpose() * Eigen::Vector2d(dg_du, dg_dv));
+      DensePairFactorRow(world, dr_dworld, u + kDensePairFactorRank * k);
+    }
+  }
 }
 
 }  // namespace bundle

@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "libbundle/geometry/dense_frame.h"
+#include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
 #include "residuals/point_to_plane_residual.h"
 #include "residuals/pose_manifold.h"
@@ -40,11 +41,12 @@ inline double GradientMagnitude(const DenseFrame& frame, std::size_t index) {
 // (residual untouched) when invalid. On success also returns the derivative
 // of the bilinear G_i with respect to (u, v) at the scalar position and the
 // pixel position, for the analytic Jacobian.
+// `cell`, when non-null, receives the index of the cell's top-left pixel.
 template <typename T>
 bool Photometric(const DenseFrame& frame_i,
                  const Eigen::Matrix<T, 3, 1>& point_in_cam_i, double reference,
                  const DenseResidualOptions& options, T* residual,
-                 double* dg_du, double* dg_dv) {
+                 double* dg_du, double* dg_dv, std::size_t* cell = nullptr) {
   T pixel[2];
   if (!frame_i.camera.Project(point_in_cam_i.data(), pixel)) return false;
   const double u0 = ScalarValue(pixel[0]);
@@ -84,6 +86,7 @@ bool Photometric(const DenseFrame& frame_i,
   const double b = v0 - iv;
   *dg_du = (1.0 - b) * (g10 - g00) + b * (g11 - g01);
   *dg_dv = (1.0 - a) * (g01 - g00) + a * (g11 - g10);
+  if (cell != nullptr) *cell = index;
   return true;
 }
 
@@ -143,6 +146,33 @@ struct PhotometricResidualAnalytic {
                 double* residual, double* jacobian_i, double* jacobian_j) const;
 
   const PhotometricResidual functor;
+};
+
+// Pair path (dense_pair.h): the residuals of pixels `pixels_j` of frame j
+// against frame i in one loop, per pixel the maths (and the validity) of
+// PhotometricResidual, and the factor rows u = [w x g ; g], g = dr/dw =
+// R_i dpi/dq^T [dG/du dG/dv]^T. Frames are not owned, must outlive this
+// object and both need gradients (else every row is invalid).
+class PhotometricPairAnalytic {
+ public:
+  PhotometricPairAnalytic(const DenseFrame* frame_i, const DenseFrame* frame_j,
+                          const DenseResidualOptions& options = {})
+      : frame_i_(frame_i), frame_j_(frame_j), options_(options) {}
+
+  // As PointToPlanePairAnalytic::Evaluate; the association of a row is the
+  // top-left pixel of its bilinear cell in frame i. Frozen, the residual is
+  // the bilinear interpolation of that cell (extended linearly beyond it) at
+  // the projection, without the image-bounds and occlusion gates; a
+  // projection behind camera i is invalid.
+  void Evaluate(const double* world_from_cam_i, const double* world_from_cam_j,
+                const int* pixels_j, int num_rows,
+                const DenseAssociation* frozen, double* residuals, double* u,
+                DenseAssociation* association) const;
+
+ private:
+  const DenseFrame* frame_i_;
+  const DenseFrame* frame_j_;
+  DenseResidualOptions options_;
 };
 
 }  // namespace bundle

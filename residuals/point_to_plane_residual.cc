@@ -62,4 +62,49 @@ bool PointToPlaneResidualAnalytic::Evaluate(const double* world_from_cam_i,
   return true;
 }
 
+void PointToPlanePairAnalytic::Evaluate(const double* world_from_cam_i,
+                                        const double* world_from_cam_j,
+                                        const int* pixels_j, int num_rows,
+                                        const DenseAssociation* frozen,
+                                        double* residuals, double* u,
+                                        DenseAssociation* association) const {
+  const DensePairPoses poses(world_from_cam_i, world_from_cam_j);
+  const DenseFrame& frame_i = *frame_i_;
+  const DenseFrame& frame_j = *frame_j_;
+  for (int k = 0; k < num_rows; ++k) {
+    residuals[k] = 0.0;
+    double* row = u != nullptr ? u + kDensePairFactorRank * k : nullptr;
+    if (row != nullptr) {
+      for (int e = 0; e < kDensePairFactorRank; ++e) row[e] = 0.0;
+    }
+    if (association != nullptr) association[k] = kNoAssociation;
+    const std::size_t pixel_j = static_cast<std::size_t>(pixels_j[k]);
+    if (!frame_j.HasValidPoint(pixel_j)) continue;
+    Eigen::Vector3d world;
+    const Eigen::Vector3d q =
+        poses.IntoCamI(frame_j.PointInCam(pixel_j), &world);
+    std::size_t pixel_i = 0;
+    double r = 0.0;
+    if (frozen != nullptr) {
+      if (frozen[k] == kNoAssociation) continue;
+      pixel_i = static_cast<std::size_t>(frozen[k]);
+      r = frame_i.NormalInCam(pixel_i).dot(q - frame_i.PointInCam(pixel_i));
+    } else {
+      const Eigen::Vector3d normal_of_j_in_cam_i =
+          poses.R_i.transpose() * (poses.R_j * frame_j.NormalInCam(pixel_j));
+      if (!internal::PointToPlane(frame_i, q, normal_of_j_in_cam_i, options_,
+                                  &r, &pixel_i)) {
+        continue;
+      }
+    }
+    residuals[k] = r;
+    if (association != nullptr) {
+      association[k] = static_cast<DenseAssociation>(pixel_i);
+    }
+    if (row != nullptr) {
+      DensePairFactorRow(world, poses.R_i * frame_i.NormalInCam(pixel_i), row);
+    }
+  }
+}
+
 }  // namespace bundle

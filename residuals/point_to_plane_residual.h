@@ -21,6 +21,7 @@
 #include <Eigen/Core>
 
 #include "libbundle/geometry/dense_frame.h"
+#include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
 #include "residuals/pose_manifold.h"
 
@@ -145,6 +146,33 @@ struct PointToPlaneResidualAnalytic {
                 double* residual, double* jacobian_i, double* jacobian_j) const;
 
   const PointToPlaneResidual functor;
+};
+
+// Pair path (dense_pair.h): the residuals of pixels `pixels_j` of frame j
+// against frame i in one loop, per pixel the maths (and the association) of
+// PointToPlaneResidual, and the factor rows u = [w x g ; g], g = R_i n_i.
+// Frames are not owned and must outlive this object.
+class PointToPlanePairAnalytic {
+ public:
+  PointToPlanePairAnalytic(const DenseFrame* frame_i, const DenseFrame* frame_j,
+                           const DenseResidualOptions& options = {})
+      : frame_i_(frame_i), frame_j_(frame_j), options_(options) {}
+
+  // residuals[k] for pixel pixels_j[k], k < num_rows (0 where invalid).
+  // frozen: null associates every row at these poses; else frozen[k] is row
+  //   k's pixel of frame i (kNoAssociation: invalid) and the residual is
+  //   n_i . (q - p_i) with that pixel, without re-association or gating.
+  // u: when non-null, num_rows x 6 row-major factor rows (zero where
+  //   invalid). association: when non-null, the association used per row.
+  void Evaluate(const double* world_from_cam_i, const double* world_from_cam_j,
+                const int* pixels_j, int num_rows,
+                const DenseAssociation* frozen, double* residuals, double* u,
+                DenseAssociation* association) const;
+
+ private:
+  const DenseFrame* frame_i_;
+  const DenseFrame* frame_j_;
+  DenseResidualOptions options_;
 };
 
 }  // namespace bundle

@@ -4,6 +4,8 @@
 #include <cstring>
 #include <memory>
 
+#include <glog/logging.h>
+
 #include "libbundle/util/byte_io.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
@@ -46,52 +48,101 @@ std::unique_ptr<ResidualTerm> MakeTerm(Analytic analytic,
       std::move(analytic), std::move(make_ceres));
 }
 
-// The dense residuals of one family (Analytic: PointToPlaneResidualAnalytic
-// or PhotometricResidualAnalytic; Functor: its autodiff sibling) of frame j's
-// selected pixels against frame i: one residual row per pixel, evaluated in a
-// loop by the same per-pixel maths, no heap object per pixel. The problem
-// applies the robust loss per row (LossScope::kPerResidual), so costs and
-// derivatives equal those of one block per pixel.
-template <typename Analytic, typename Functor>
-class DensePairTerm final : public ResidualTerm {
+// The dense residuals of one family (PairAnalytic: PointToPlanePairAnalytic
+// or PhotometricPairAnalytic, residuals/dense_pair.h; Functor: the family's
+// autodiff functor) of frame j's selected pixels against frame i: one
+// residual row per pixel, evaluated in one loop by the per-pixel maths, no
+// heap object per pixel. The problem applies the robust loss per row
+// (LossScope::kPerResidual), so costs and derivatives equal those of one
+// block per pixel. The Jacobians are factored (J_b = U B_b, dense_pair.h),
+// which the evaluator uses for the normal equations. With a frozen
+// association the rows keep it (and Ceres gets no cost function).
+class DenseTerm : public ResidualTerm {
+ public:
+  // The association of every row at `parameters` (the live one).
+  virtual void Associate(const double* const* parameters,
+                         DenseAssociation* association) const = 0;
+};
+
+template <typename PairAnalytic, typename Functor>
+class DensePairTerm final : public DenseTerm {
  public:
   DensePairTerm(const DenseFrame* frame_i, const DenseFrame* frame_j,
-                std::vector<int> pixels, const DenseResidualOptions& options)
+                std::vector<int> pixels, const DenseResidualOptions& options,
+                std::vector<DenseAssociation> frozen)
       : frame_i_(frame_i),
         frame_j_(frame_j),
         pixels_(std::move(pixels)),
-        options_(options) {}
+        options_(options),
+        pair_(frame_i, frame_j, options),
+        frozen_(std::move(frozen)) {
+    CHECK(frozen_.empty() || frozen_.size() == pixels_.size());
+  }
   int NumResiduals() const override { return static_cast<int>(pixels_.size()); }
   bool Evaluate(const double* const* parameters, double* residuals,
                 double* const* jacobians) const override {
-    double* jacobian_i = jacobians != nullptr ? jacobians[0] : nullptr;
-    double* jacobian_j = jacobians != nullptr ? jacobians[1] : nullptr;
-    for (size_t row = 0; row < pixels_.size(); ++row) {
-      const Analytic analytic(frame_i_, frame_j_, pixels_[row], options_);
-      if (!analytic.Evaluate(
-              parameters[0], parameters[1], residuals + row,
-              jacobian_i != nullptr ? jacobian_i + 6 * row : nullptr,
-              jacobian_j != nullptr ? jacobian_j + 6 * row : nullptr)) {
-        return false;
-      }
+    const int m = NumResiduals();
+    const bool any_jacobian =
+        jacobians != nullptr &&
+        (jacobians[0] != nullptr || jacobians[1] != nullptr);
+    if (!any_jacobian) {
+      pair_.Evaluate(parameters[0], parameters[1], pixels_.data(), m, Frozen(),
+                     residuals, nullptr, nullptr);
+      return true;
+    }
+    using MatrixRM =
+        Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    std::vector<double> u(static_cast<size_t>(kDensePairFactorRank) * m);
+    pair_.Evaluate(parameters[0], parameters[1], pixels_.data(), m, Frozen(),
+                   residuals, u.data(), nullptr);
+    double factors[2][kDensePairFactorRank * 6];
+    DensePairJacobianFactors(parameters[0], parameters[1], factors[0],
+                             factors[1]);
+    const Eigen::Map<const MatrixRM> U(u.data(), m, kDensePairFactorRank);
+    for (int b = 0; b < 2; ++b) {
+      if (jacobians[b] == nullptr) continue;
+      Eigen::Map<MatrixRM>(jacobians[b], m, 6).noalias() =
+          U * Eigen::Map<const MatrixRM>(factors[b], kDensePairFactorRank, 6);
     }
     return true;
   }
+  int FactorRank() const override { return kDensePairFactorRank; }
+  bool EvaluateFactored(const double* const* parameters, double* residuals,
+                        double* U, double* const* factors) const override {
+    pair_.Evaluate(parameters[0], parameters[1], pixels_.data(), NumResiduals(),
+                   Frozen(), residuals, U, nullptr);
+    DensePairJacobianFactors(parameters[0], parameters[1], factors[0],
+                             factors[1]);
+    return true;
+  }
   ceres::CostFunction* CreateCeresRowCostFunction(int row) const override {
+    if (!frozen_.empty()) return nullptr;
     return Functor::Create(frame_i_, frame_j_, pixels_[row], options_);
+  }
+  void Associate(const double* const* parameters,
+                 DenseAssociation* association) const override {
+    std::vector<double> residuals(pixels_.size());
+    pair_.Evaluate(parameters[0], parameters[1], pixels_.data(), NumResiduals(),
+                   nullptr, residuals.data(), nullptr, association);
   }
 
  private:
+  const DenseAssociation* Frozen() const {
+    return frozen_.empty() ? nullptr : frozen_.data();
+  }
+
   const DenseFrame* const frame_i_;
   const DenseFrame* const frame_j_;
   const std::vector<int> pixels_;  // pixel indices of frame j
   const DenseResidualOptions options_;
+  const PairAnalytic pair_;
+  const std::vector<DenseAssociation> frozen_;  // empty: live
 };
 
 using DepthPairTerm =
-    DensePairTerm<PointToPlaneResidualAnalytic, PointToPlaneResidual>;
+    DensePairTerm<PointToPlanePairAnalytic, PointToPlaneResidual>;
 using ColorPairTerm =
-    DensePairTerm<PhotometricResidualAnalytic, PhotometricResidual>;
+    DensePairTerm<PhotometricPairAnalytic, PhotometricResidual>;
 
 bool Fail(std::string* error, const std::string& message) {
   if (error != nullptr) *error = message;
@@ -195,6 +246,11 @@ Status BundleProblem::Validate() const {
 }
 
 NllsProblem BundleProblem::BuildNllsProblem() const {
+  return BuildNllsProblem(nullptr);
+}
+
+NllsProblem BundleProblem::BuildNllsProblem(
+    const DenseAssociations* frozen) const {
   NllsProblem problem;
   auto manifold = std::make_shared<PoseManifold>();
   for (int i = 0; i < NumPoses(); ++i) {
@@ -266,26 +322,75 @@ NllsProblem BundleProblem::BuildNllsProblem() const {
   }
   const double depth_weight = term_weight(terms_.depth_weight, num_depth);
   const double color_weight = term_weight(terms_.color_weight, num_color);
+  size_t dense_block = 0;
+  // The frozen association of the next dense block (empty: live).
+  auto next_frozen = [&](size_t rows) {
+    std::vector<DenseAssociation> association;
+    if (frozen != nullptr) {
+      CHECK_LT(dense_block, frozen->size())
+          << "frozen association of another problem";
+      association = (*frozen)[dense_block];
+      CHECK_EQ(association.size(), rows)
+          << "frozen association of another problem (dense block "
+          << dense_block << ")";
+    }
+    ++dense_block;
+    return association;
+  };
   for (size_t p = 0; p < dense_pairs_.size(); ++p) {
     const DensePair& pair = dense_pairs_[p];
     const DenseFrame* frame_i = &dense_frames_[pair.frame_i];
     const DenseFrame* frame_j = &dense_frames_[pair.frame_j];
     if (!depth_pixels[p].empty()) {
-      problem.AddResidualBlock(
-          std::make_unique<DepthPairTerm>(frame_i, frame_j,
-                                          std::move(depth_pixels[p]), dense),
-          {pair.frame_i, pair.frame_j}, depth_weight, terms_.depth_loss,
-          LossScope::kPerResidual);
+      std::vector<DenseAssociation> association =
+          next_frozen(depth_pixels[p].size());
+      problem.AddResidualBlock(std::make_unique<DepthPairTerm>(
+                                   frame_i, frame_j, std::move(depth_pixels[p]),
+                                   dense, std::move(association)),
+                               {pair.frame_i, pair.frame_j}, depth_weight,
+                               terms_.depth_loss, LossScope::kPerResidual);
     }
     if (!color_pixels[p].empty()) {
-      problem.AddResidualBlock(
-          std::make_unique<ColorPairTerm>(frame_i, frame_j,
-                                          std::move(color_pixels[p]), dense),
-          {pair.frame_i, pair.frame_j}, color_weight, terms_.color_loss,
-          LossScope::kPerResidual);
+      std::vector<DenseAssociation> association =
+          next_frozen(color_pixels[p].size());
+      problem.AddResidualBlock(std::make_unique<ColorPairTerm>(
+                                   frame_i, frame_j, std::move(color_pixels[p]),
+                                   dense, std::move(association)),
+                               {pair.frame_i, pair.frame_j}, color_weight,
+                               terms_.color_loss, LossScope::kPerResidual);
     }
   }
+  CHECK(frozen == nullptr || dense_block == frozen->size())
+      << "frozen association of another problem";
   return problem;
+}
+
+BundleProblem::DenseAssociations BundleProblem::AssociateDense() const {
+  const NllsProblem problem = BuildNllsProblem();
+  DenseAssociations out;
+  for (int k = 0; k < problem.NumResidualBlocks(); ++k) {
+    const auto& block = problem.residual_block(k);
+    const auto* dense = dynamic_cast<const DenseTerm*>(block.term.get());
+    if (dense == nullptr) continue;
+    const double* parameters[2] = {poses_[block.blocks[0]].data(),
+                                   poses_[block.blocks[1]].data()};
+    out.emplace_back(dense->NumResiduals());
+    dense->Associate(parameters, out.back().data());
+  }
+  return out;
+}
+
+int64_t CountAssociationChanges(const BundleProblem::DenseAssociations& a,
+                                const BundleProblem::DenseAssociations& b) {
+  CHECK_EQ(a.size(), b.size()) << "associations of different problems";
+  int64_t changes = 0;
+  for (size_t k = 0; k < a.size(); ++k) {
+    CHECK_EQ(a[k].size(), b[k].size()) << "associations of different problems";
+    for (size_t row = 0; row < a[k].size(); ++row) {
+      if (a[k][row] != b[k][row]) ++changes;
+    }
+  }
+  return changes;
 }
 
 bool BundleProblem::Linearize(int num_threads, Linearization* out) const {

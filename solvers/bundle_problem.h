@@ -40,6 +40,7 @@
 #define SOLVERS_BUNDLE_PROBLEM_H_
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -48,6 +49,7 @@
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
 #include "libbundle/util/status.h"
+#include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
 #include "residuals/noise_aware_keypoint_residual.h"
 #include "solvers/block_sparse_matrix.h"
@@ -143,6 +145,19 @@ class BundleProblem {
   // per dense residual) and point into dense_frames().
   NllsProblem BuildNllsProblem() const;
 
+  // The association of the dense rows (residuals/dense_pair.h), per dense
+  // residual block of BuildNllsProblem() in its order, per row.
+  using DenseAssociations = std::vector<std::vector<DenseAssociation>>;
+  // The live association at the current poses.
+  DenseAssociations AssociateDense() const;
+  // As BuildNllsProblem(), with the dense rows' association frozen at
+  // `frozen` (from AssociateDense() of this problem, any poses; null: live):
+  // the dense residuals are then smooth in the poses, and at poses whose
+  // live association is `frozen` the cost is the live cost. Such a problem
+  // has no Ceres cost functions. CHECK-fails on an association of another
+  // problem (other pairs, pixels or terms).
+  NllsProblem BuildNllsProblem(const DenseAssociations* frozen) const;
+
   // Cost, gradient and 6x6-block normal equations at the current poses
   // (NllsEvaluator: parallel, deterministic).
   struct Linearization {
@@ -169,6 +184,11 @@ class BundleProblem {
   std::vector<DenseFrame> dense_frames_;
   BundleTermOptions terms_;
 };
+
+// The number of rows whose association differs (same problem; CHECKs the
+// shapes).
+int64_t CountAssociationChanges(const BundleProblem::DenseAssociations& a,
+                                const BundleProblem::DenseAssociations& b);
 
 }  // namespace bundle
 

@@ -439,11 +439,22 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
       }
       bool accept = acceleration_ok;
       double rho = 0.0;
+      const double cost_before_step = cost;
+      // Gauss-Newton accepts every finite step, so it linearises at the new
+      // point at once (the cost comes with it) instead of evaluating the
+      // cost first and then linearising.
+      bool linearized = false;
       if (!acceleration_ok) ++num_acceleration_rejections;
       if (accept) {
         evaluator.SetStatePlus(state, delta);
         double new_cost = 0.0;
-        const bool finite = evaluator.Cost(&new_cost);
+        bool finite = false;
+        if (lm) {
+          finite = evaluator.Cost(&new_cost);
+        } else {
+          finite = linearized = linearize();
+          if (!finite) cost = cost_before_step;
+        }
         accept = finite;
         if (!finite) {
           // NaN guard: never move to a point whose cost is not finite.
@@ -500,9 +511,9 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
         }
         reject(dogleg ? ScaledNorm(scaling, delta) : 0.0);
       } else {
-        const double old_cost = cost;
+        const double old_cost = cost_before_step;
         state = evaluator.GetState();
-        if (!linearize()) {
+        if (!linearized && !linearize()) {
           // Cost was finite, so only the gradient can be: treat as failure.
           summary.termination = TerminationType::kFailure;
           summary.message = "gradient is not finite at the accepted point";

@@ -71,6 +71,11 @@ class BorrowedTerm final : public ResidualTerm {
                 double* const* jacobians) const override {
     return term_->Evaluate(parameters, residuals, jacobians);
   }
+  int FactorRank() const override { return term_->FactorRank(); }
+  bool EvaluateFactored(const double* const* parameters, double* residuals,
+                        double* U, double* const* factors) const override {
+    return term_->EvaluateFactored(parameters, residuals, U, factors);
+  }
 
  private:
   const ResidualTerm* term_;

@@ -245,6 +245,54 @@ void NllsEvaluator::AccumulatePerRow(
   }
 }
 
+void NllsEvaluator::AccumulateFactored(
+    int64_t k, int rank, const double* U, double* const* factors,
+    const double* residuals, const double* row_weights, int m, double* gradient,
+    double* hessian, bool diagonal_only, std::vector<double>* scratch) const {
+  const auto& term = problem_->residual_block(static_cast<int>(k));
+  const Eigen::Map<const Eigen::VectorXd> r(residuals, m);
+  const Eigen::Map<const Eigen::VectorXd> w(row_weights, m);
+  scratch->resize(static_cast<size_t>(m) * rank);
+  const Eigen::Map<const MatrixRM> u(U, m, rank);
+  Eigen::Map<MatrixRM> wu(scratch->data(), m, rank);
+  wu.noalias() = w.asDiagonal() * u;
+  const Eigen::VectorXd s = wu.transpose() * r;
+  Eigen::MatrixXd S;
+  if (hessian != nullptr) S.noalias() = u.transpose() * wu;
+  // The term's variable blocks, in term order (as pair_offset_ counts them).
+  const int num_blocks = static_cast<int>(term.blocks.size());
+  int vars[8];
+  int block_of[8];
+  int num_vars = 0;
+  for (int b = 0; b < num_blocks; ++b) {
+    const int var = variable_[term.blocks[b]];
+    if (var < 0) continue;
+    CHECK_LT(num_vars, 8) << "factored terms have at most 8 variable blocks";
+    vars[num_vars] = var;
+    block_of[num_vars] = b;
+    ++num_vars;
+  }
+  for (int a = 0; a < num_vars; ++a) {
+    const int va = vars[a];
+    const int ta = structure_.block_size(va);
+    const Eigen::Map<const MatrixRM> B_a(factors[block_of[a]], rank, ta);
+    Eigen::Map<Eigen::VectorXd>(gradient + tangent_offset_[va], ta).noalias() +=
+        B_a.transpose() * s;
+    if (hessian == nullptr) continue;
+    for (int b = diagonal_only ? a : 0; b < (diagonal_only ? a + 1 : num_vars);
+         ++b) {
+      const int vb = vars[b];
+      if (va > vb) continue;  // stored once, as (min, max)
+      const int tb = structure_.block_size(vb);
+      const Eigen::Map<const MatrixRM> B_b(factors[block_of[b]], rank, tb);
+      const int64_t offset =
+          pair_hessian_offset_[pair_offset_[k] + a * num_vars + b];
+      Eigen::Map<MatrixRM>(hessian + offset, ta, tb).noalias() +=
+          B_a.transpose() * (S * B_b);
+    }
+  }
+}
+
 bool NllsEvaluator::EvaluateChunk(int64_t chunk, double* cost, double* gradient,
                                   double* hessian, bool diagonal_only,
                                   WeightedJacobian* jacobian) const {
@@ -258,6 +306,9 @@ bool NllsEvaluator::EvaluateChunk(int64_t chunk, double* cost, double* gradient,
   std::vector<double> row_weights;
   std::vector<int> vars(max_blocks_per_term_);
   std::vector<double*> var_jacobians(max_blocks_per_term_);
+  std::vector<double> factor_u;
+  std::vector<double> factor_values;
+  std::vector<double*> factor_pointers(max_blocks_per_term_);
   double chunk_cost = 0.0;
   for (int64_t k = chunk_begin_[chunk]; k < chunk_begin_[chunk + 1]; ++k) {
     const auto& term = problem_->residual_block(static_cast<int>(k));
@@ -279,8 +330,33 @@ bool NllsEvaluator::EvaluateChunk(int64_t chunk, double* cost, double* gradient,
         jacobians[b] = nullptr;
       }
     }
-    if (!term.term->Evaluate(parameters.data(), residuals.data(),
-                             need_jacobians ? jacobians.data() : nullptr)) {
+    // Factored Jacobians serve the assembled normal equations; the stored
+    // (matrix-free) Jacobian takes the per-block path.
+    const int rank = term.term->FactorRank();
+    const bool factored = need_jacobians && jacobian == nullptr && rank > 0 &&
+                          term.loss_scope == LossScope::kPerResidual;
+    if (factored) {
+      factor_u.resize(static_cast<size_t>(m) * rank);
+      int64_t size = 0;
+      for (int b = 0; b < num_blocks; ++b) {
+        size += static_cast<int64_t>(rank) *
+                problem_->parameter_block(term.blocks[b]).tangent_size;
+      }
+      factor_values.resize(size);
+      double* next = factor_values.data();
+      for (int b = 0; b < num_blocks; ++b) {
+        factor_pointers[b] = next;
+        next += static_cast<int64_t>(rank) *
+                problem_->parameter_block(term.blocks[b]).tangent_size;
+      }
+      if (!term.term->EvaluateFactored(parameters.data(), residuals.data(),
+                                       factor_u.data(),
+                                       factor_pointers.data())) {
+        return false;
+      }
+    } else if (!term.term->Evaluate(
+                   parameters.data(), residuals.data(),
+                   need_jacobians ? jacobians.data() : nullptr)) {
       return false;
     }
     const RobustLoss& loss = LossOf(static_cast<int>(k));
@@ -295,6 +371,12 @@ bool NllsEvaluator::EvaluateChunk(int64_t chunk, double* cost, double* gradient,
         row_weights[row] = term.weight * rho[1];
       }
       if (!need_jacobians) continue;
+      if (factored) {
+        AccumulateFactored(k, rank, factor_u.data(), factor_pointers.data(),
+                           residuals.data(), row_weights.data(), m, gradient,
+                           hessian, diagonal_only, &weighted_scratch);
+        continue;
+      }
       weighted_scratch.resize(offset);
       AccumulatePerRow(k, num_vars, vars.data(), var_jacobians.data(),
                        residuals.data(), row_weights.data(), m, gradient,

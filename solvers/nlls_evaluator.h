@@ -8,6 +8,10 @@
 // gradient, and only the H blocks its terms touch), and the chunk buffers are
 // summed in chunk order. 1 and N threads give identical bits.
 //
+// Terms with a factored Jacobian (ResidualTerm::FactorRank, the dense pairs)
+// accumulate U^T W U once per term and map it through the factors, which
+// is the same sum in another order (equal to rounding).
+//
 // Robust losses by IRLS: a block with squared norm s contributes
 //   cost     0.5 w rho(s)
 //   gradient w rho'(s) J^T r          (the exact gradient)
@@ -117,6 +121,14 @@ class NllsEvaluator {
                         const double* row_weights, int m, double* gradient,
                         double* hessian, bool diagonal_only,
                         double* scratch) const;
+  // Gradient/H accumulation of a term with a factored Jacobian
+  // (ResidualTerm::FactorRank), one weight per row: B_a^T (U^T W r) and
+  // B_a^T (U^T W U) B_b; `scratch` is resized to hold W U.
+  void AccumulateFactored(int64_t k, int rank, const double* U,
+                          double* const* factors, const double* residuals,
+                          const double* row_weights, int m, double* gradient,
+                          double* hessian, bool diagonal_only,
+                          std::vector<double>* scratch) const;
   int64_t NumChunks() const {
     return static_cast<int64_t>(chunk_begin_.size()) - 1;
   }

@@ -73,6 +73,27 @@ class ResidualTerm {
     (void)hessians;
     return false;
   }
+  // Optional factored Jacobian, for blocks of many rows whose Jacobians
+  // share one factor (the dense pair terms, residuals/dense_pair.h):
+  //   J_b = U B_b   for every parameter block b of the term,
+  // U NumResiduals() x FactorRank() and B_b FactorRank() x tangent size of
+  // block b, both row-major. The evaluator then forms the normal equations
+  // as B_a^T (U^T W U) B_b and the gradient as B_a^T (U^T W r): one
+  // FactorRank()-sized update per row instead of one per pair of blocks.
+  // 0 (the default): the term has no factored form.
+  virtual int FactorRank() const { return 0; }
+  // The residuals (as Evaluate), U (non-null) and every factor B_b
+  // (factors[b], non-null, also for constant blocks) at `parameters`;
+  // false only for numerical failure (or when FactorRank() is 0).
+  virtual bool EvaluateFactored(const double* const* parameters,
+                                double* residuals, double* U,
+                                double* const* factors) const {
+    (void)parameters;
+    (void)residuals;
+    (void)U;
+    (void)factors;
+    return false;
+  }
   // An equal ceres::CostFunction over the ambient parameters (caller owns),
   // or nullptr when the term has none (the Ceres backend then refuses).
   virtual ceres::CostFunction* CreateCeresCostFunction() const {

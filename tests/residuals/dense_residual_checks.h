@@ -5,11 +5,14 @@
 
 #include <cmath>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
+#include "residuals/dense_pair.h"
+#include "residuals/pose_manifold.h"
 #include "tests/residuals/jacobian_check.h"
 #include "tests/solvers/synthetic_scene.h"
 #include "tests/testing/testing.h"
@@ -130,6 +133,112 @@ void ExpectZeroAtTruthAndInvalidIsZero() {
     if (value != 0.0) ++still_valid;
   }
   EXPECT_EQ(still_valid, 0);
+}
+
+// The pair path (residuals/dense_pair.h) reproduces the per-pixel analytic
+// residual at every pixel of a rendered pair (the same residual bits, the
+// Jacobians U B to 1e-12), including invalid pixels; frozen at the poses it
+// gives the same residuals, and frozen residuals are smooth: their
+// Jacobians agree with central differences at every pixel (the live ones
+// only where the association does not switch inside the step).
+template <typename Analytic, typename PairAnalytic>
+void ExpectPairMatchesPerPixelAndFrozenIsSmooth() {
+  std::mt19937 rng(13);
+  const CameraIntrinsics camera = DenseCamera();
+  int valid = 0;
+  for (int trial = 0; trial < 3; ++trial) {
+    const Pose3d world_from_i = RandomPose(&rng, M_PI, 0.5);
+    Vector6d xi;
+    xi << RandomVector(&rng, 0.05), RandomVector(&rng, 0.05);
+    const Pose3d world_from_j = world_from_i * Pose3d::Exp(xi);
+    const DenseFrame frame_i = RenderRoom(world_from_i, camera);
+    DenseFrame frame_j = RenderRoom(world_from_j, camera);
+    frame_j.depth[7] = 0.0f;  // an invalid pixel among the rows
+    Vector6d noise;
+    noise << RandomVector(&rng, 0.01), RandomVector(&rng, 0.01);
+    double x_i[7];
+    double x_j[7];
+    (Pose3d::Exp(noise) * world_from_i).ToParameters(x_i);
+    world_from_j.ToParameters(x_j);
+    std::vector<int> pixels;
+    for (int pixel = 0; pixel < frame_j.NumPixels(); pixel += 2) {
+      pixels.push_back(pixel);
+    }
+    const int m = static_cast<int>(pixels.size());
+    const PairAnalytic pair(&frame_i, &frame_j);
+    std::vector<double> r(m);
+    std::vector<double> u(6 * m);
+    std::vector<DenseAssociation> association(m);
+    pair.Evaluate(x_i, x_j, pixels.data(), m, nullptr, r.data(), u.data(),
+                  association.data());
+    using Block = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+    Block B_i;
+    Block B_j;
+    DensePairJacobianFactors(x_i, x_j, B_i.data(), B_j.data());
+    for (int k = 0; k < m; ++k) {
+      const Analytic analytic(&frame_i, &frame_j, pixels[k]);
+      JacobianSet<1> a;
+      ASSERT_TRUE(analytic.Evaluate(x_i, x_j, a.residual.data(),
+                                    a.jacobian_i.data(), a.jacobian_j.data()));
+      ASSERT_EQ(r[k], a.residual[0]) << pixels[k];
+      const Eigen::Map<const Eigen::Matrix<double, 1, 6>> u_k(&u[6 * k]);
+      const Eigen::Matrix<double, 1, 6> J_i = u_k * B_i;
+      const Eigen::Matrix<double, 1, 6> J_j = u_k * B_j;
+      ASSERT_LT((J_i - a.jacobian_i).norm(), 1e-12 * (1 + J_i.norm()))
+          << pixels[k] << "\n"
+          << J_i << "\n"
+          << a.jacobian_i;
+      ASSERT_LT((J_j - a.jacobian_j).norm(), 1e-12 * (1 + J_j.norm()))
+          << pixels[k];
+      if (association[k] == kNoAssociation) {
+        ASSERT_EQ(u_k.norm(), 0.0) << pixels[k];
+        ASSERT_EQ(r[k], 0.0) << pixels[k];
+      }
+      if (association[k] != kNoAssociation) ++valid;
+    }
+    // Frozen at these poses: the same residuals.
+    std::vector<double> frozen_r(m);
+    pair.Evaluate(x_i, x_j, pixels.data(), m, association.data(),
+                  frozen_r.data(), nullptr, nullptr);
+    for (int k = 0; k < m; ++k) {
+      ASSERT_NEAR(frozen_r[k], r[k], 1e-15 * (1 + std::abs(r[k]))) << pixels[k];
+    }
+    // Frozen: analytic = central differences at every row.
+    std::vector<double> frozen_u(6 * m);
+    pair.Evaluate(x_i, x_j, pixels.data(), m, association.data(),
+                  frozen_r.data(), frozen_u.data(), nullptr);
+    const double h = 1e-6;
+    for (int pose = 0; pose < 2; ++pose) {
+      for (int d = 0; d < 6; ++d) {
+        double delta[6] = {0, 0, 0, 0, 0, 0};
+        double plus_x[7];
+        double minus_x[7];
+        const double* x = pose == 0 ? x_i : x_j;
+        delta[d] = h;
+        PosePlus(x, delta, plus_x);
+        delta[d] = -h;
+        PosePlus(x, delta, minus_x);
+        std::vector<double> plus(m);
+        std::vector<double> minus(m);
+        pair.Evaluate(pose == 0 ? plus_x : x_i, pose == 0 ? x_j : plus_x,
+                      pixels.data(), m, association.data(), plus.data(),
+                      nullptr, nullptr);
+        pair.Evaluate(pose == 0 ? minus_x : x_i, pose == 0 ? x_j : minus_x,
+                      pixels.data(), m, association.data(), minus.data(),
+                      nullptr, nullptr);
+        const Block& B = pose == 0 ? B_i : B_j;
+        for (int k = 0; k < m; ++k) {
+          const Eigen::Map<const Eigen::Matrix<double, 1, 6>> u_k(
+              &frozen_u[6 * k]);
+          const double analytic = (u_k * B)(d);
+          const double numeric = (plus[k] - minus[k]) / (2 * h);
+          ASSERT_NEAR(analytic, numeric, 1e-5 * (1 + std::abs(analytic)))
+              << "pixel " << pixels[k] << " pose " << pose << " dim " << d;
+        }
+      }
+    }
+  }
+  EXPECT_GT(valid, 1000);
 }
 
 }  // namespace testing

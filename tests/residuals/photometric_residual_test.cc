@@ -16,5 +16,10 @@ TEST(PhotometricResidual, ZeroAtTruthAndInvalidIsZero) {
   testing::ExpectZeroAtTruthAndInvalidIsZero<PhotometricResidualAnalytic>();
 }
 
+TEST(PhotometricResidual, PairPathMatchesPerPixelAndFrozenIsSmooth) {
+  testing::ExpectPairMatchesPerPixelAndFrozenIsSmooth<
+      PhotometricResidualAnalytic, PhotometricPairAnalytic>();
+}
+
 }  // namespace
 }  // namespace bundle

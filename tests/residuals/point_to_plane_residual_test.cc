@@ -16,5 +16,10 @@ TEST(PointToPlaneResidual, ZeroAtTruthAndInvalidIsZero) {
   testing::ExpectZeroAtTruthAndInvalidIsZero<PointToPlaneResidualAnalytic>();
 }
 
+TEST(PointToPlaneResidual, PairPathMatchesPerPixelAndFrozenIsSmooth) {
+  testing::ExpectPairMatchesPerPixelAndFrozenIsSmooth<
+      PointToPlaneResidualAnalytic, PointToPlanePairAnalytic>();
+}
+
 }  // namespace
 }  // namespace bundle

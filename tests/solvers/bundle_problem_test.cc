@@ -447,5 +447,98 @@ TEST(BundleProblem, CeresSeesTheSamePerPixelCost) {
   EXPECT_NEAR(summary.initial_cost, expected.cost, 1e-10 * expected.cost);
 }
 
+// Frozen at the current poses, the dense association gives the live cost
+// there; the frozen energy is smooth, so its gradient matches central
+// differences at every coordinate with a step that would switch live
+// associations; and the association of a problem moved far changes.
+TEST(BundleProblem, FrozenAssociationIsTheLiveCostWhereFrozenAndSmooth) {
+  testing::SyntheticBundleOptions synth;
+  synth.num_poses = 5;
+  synth.points_per_pair = 6;
+  synth.dense = true;
+  synth.init_rotation_noise = 0.01;
+  synth.init_translation_noise = 0.02;
+  synth.seed = 3;
+  testing::SyntheticBundle bundle = testing::MakeSyntheticBundle(synth);
+  bundle.problem.terms().color_weight = 0.3;
+  const BundleProblem::DenseAssociations association =
+      bundle.problem.AssociateDense();
+  ASSERT_GE(association.size(), 2u * bundle.problem.dense_pairs().size() - 1);
+  NllsProblem live = bundle.problem.BuildNllsProblem();
+  NllsProblem frozen = bundle.problem.BuildNllsProblem(&association);
+  ASSERT_EQ(live.NumResiduals(), frozen.NumResiduals());
+  const NllsEvaluator live_evaluator(&live, 2);
+  const NllsEvaluator frozen_evaluator(&frozen, 2);
+  double live_cost = 0.0;
+  double frozen_cost = 0.0;
+  ASSERT_TRUE(live_evaluator.Cost(&live_cost));
+  ASSERT_TRUE(frozen_evaluator.Cost(&frozen_cost));
+  EXPECT_NEAR(frozen_cost, live_cost, 1e-14 * live_cost);
+  double cost = 0.0;
+  Eigen::VectorXd gradient;
+  ASSERT_TRUE(
+      frozen_evaluator.Linearize(&cost, &gradient, nullptr, false, nullptr));
+  const std::vector<double> state = frozen_evaluator.GetState();
+  for (int k = 0; k < gradient.size(); ++k) {
+    const double h = 1e-4;
+    Eigen::VectorXd delta = Eigen::VectorXd::Zero(gradient.size());
+    double plus = 0;
+    double minus = 0;
+    delta[k] = h;
+    frozen_evaluator.SetStatePlus(state, delta);
+    ASSERT_TRUE(frozen_evaluator.Cost(&plus));
+    delta[k] = -h;
+    frozen_evaluator.SetStatePlus(state, delta);
+    ASSERT_TRUE(frozen_evaluator.Cost(&minus));
+    EXPECT_NEAR(gradient[k], (plus - minus) / (2 * h),
+                1e-6 * (1 + std::abs(gradient[k])))
+        << k;
+  }
+  frozen_evaluator.SetState(state);
+  EXPECT_EQ(
+      CountAssociationChanges(association, bundle.problem.AssociateDense()), 0);
+  bundle.problem.SetPose(
+      2, bundle.truth[2] *
+             Pose3d::Exp((Vector6d() << 0.02, 0, 0, 0.03, 0, 0).finished()));
+  EXPECT_GT(
+      CountAssociationChanges(association, bundle.problem.AssociateDense()), 0);
+}
+
+// The factored dense path (the assembled normal equations) is the same for
+// 1, 2 and 3 threads, to the bit, and Ceres refuses a frozen problem.
+TEST(BundleProblem, DenseLinearizationIsDeterministicForAnyThreadCount) {
+  testing::SyntheticBundleOptions synth;
+  synth.num_poses = 12;
+  synth.dense = true;
+  synth.seed = 4;
+  testing::SyntheticBundle bundle = testing::MakeSyntheticBundle(synth);
+  bundle.problem.terms().depth_loss = {LossType::kCauchy, 0.01};
+  const NllsProblem problem = bundle.problem.BuildNllsProblem();
+  std::vector<std::vector<double>> hessians;
+  std::vector<Eigen::VectorXd> gradients;
+  std::vector<double> costs;
+  for (int threads : {1, 2, 3}) {
+    const NllsEvaluator evaluator(&problem, threads);
+    BlockSparseSymmetricMatrix H = evaluator.CreateHessian();
+    double cost = 0.0;
+    Eigen::VectorXd gradient;
+    ASSERT_TRUE(evaluator.Linearize(&cost, &gradient, &H, false, nullptr));
+    hessians.push_back(H.values());
+    gradients.push_back(gradient);
+    costs.push_back(cost);
+  }
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_EQ(costs[k], costs[0]);
+    EXPECT_EQ(gradients[k], gradients[0]);
+    EXPECT_EQ(hessians[k], hessians[0]);
+  }
+  const BundleProblem::DenseAssociations association =
+      bundle.problem.AssociateDense();
+  NllsProblem frozen = bundle.problem.BuildNllsProblem(&association);
+  SolverOptions ceres;
+  ceres.type = SolverType::kCeres;
+  EXPECT_EQ(Solve(ceres, &frozen).termination, TerminationType::kFailure);
+}
+
 }  // namespace
 }  // namespace bundle
