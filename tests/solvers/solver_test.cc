@@ -1,6 +1,7 @@
 #include "solvers/solver.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <memory>
 
@@ -231,6 +232,78 @@ TEST(Solver, LiftingRecoversLikeIrlsWithTwentyPercentOutliers) {
     EXPECT_LT(errors[1], 0.005) << LossTypeName(type) << " " << scale;
     EXPECT_NEAR(costs[1], costs[0], 1e-6 * costs[0])
         << LossTypeName(type) << " " << scale;
+  }
+}
+
+// Issue 18 item 4's table: lifting (Zach 2014) against IRLS on a sparse +
+// dense bundling problem with 20% sparse outliers (0.5 m), Cauchy and Tukey,
+// LM + CHOLMOD from the same start: final cost, inlier recovery (inliers
+// whose final residual is below 5 cm, outliers above it; the labels from
+// the residuals at the true poses), pose error and time. Both strategies
+// recover the poses and every inlier.
+TEST(Solver, LiftingAgainstIrlsTable) {
+  SyntheticBundleOptions synth;
+  synth.num_poses = 20;
+  synth.points_per_pair = 20;
+  synth.outlier_fraction = 0.2;
+  synth.outlier_offset = 0.5;
+  synth.dense = true;
+  synth.init_rotation_noise = 0.01;
+  synth.init_translation_noise = 0.02;
+  synth.seed = 23;
+  const double threshold = 0.05;  // metres
+  auto residual_norm = [](const SparseCorrespondence& c,
+                          const std::vector<Pose3d>& poses) {
+    return (poses[c.frame_i] * c.point_in_cam_i -
+            poses[c.frame_j] * c.point_in_cam_j)
+        .norm();
+  };
+  std::printf(
+      "| loss (scale) | robust | final cost | iterations | inliers kept | "
+      "outliers rejected | max position error (m) | time (s) |\n"
+      "|---|---|---:|---:|---:|---:|---:|---:|\n");
+  for (const auto& [type, scale] :
+       {std::pair{LossType::kCauchy, 0.01}, std::pair{LossType::kTukey, 0.1}}) {
+    for (RobustStrategy robust :
+         {RobustStrategy::kIrls, RobustStrategy::kLifting}) {
+      testing::SyntheticBundle bundle = MakeSyntheticBundle(synth);
+      bundle.problem.terms().dense_pixel_stride = 2;
+      NllsProblem problem = bundle.problem.BuildNllsProblem();
+      SolverOptions options;
+      options.type = SolverType::kLevenbergMarquardt;
+      options.linear = LinearSolverType::kCholmod;
+      options.max_iterations = 200;
+      options.override_loss = true;
+      options.loss.type = type;
+      options.loss.scale = scale;
+      options.robust = robust;
+      const SolverSummary summary = Solve(options, &problem);
+      ASSERT_TRUE(summary.IsSolutionUsable()) << summary.BriefReport();
+      const std::vector<Pose3d> poses = bundle.problem.Poses();
+      int inliers = 0;
+      int kept = 0;
+      int outliers = 0;
+      int rejected = 0;
+      for (const SparseCorrespondence& c : bundle.problem.sparse()) {
+        const bool outlier = residual_norm(c, bundle.truth) > threshold;
+        const bool large = residual_norm(c, poses) > threshold;
+        inliers += outlier ? 0 : 1;
+        kept += !outlier && !large ? 1 : 0;
+        outliers += outlier ? 1 : 0;
+        rejected += outlier && large ? 1 : 0;
+      }
+      const double error = MaxPositionError(poses, bundle.truth);
+      std::printf(
+          "| %s (%.2f) | %s | %.9e | %d | %d / %d | %d / %d | %.5f | %.3f "
+          "|\n",
+          LossTypeName(type), scale, RobustStrategyName(robust),
+          summary.final_cost, summary.iterations, kept, inliers, rejected,
+          outliers, error, summary.total_time_s);
+      EXPECT_GT(outliers, 0);
+      EXPECT_EQ(kept, inliers)
+          << LossTypeName(type) << " " << RobustStrategyName(robust);
+      EXPECT_LT(error, 0.005);
+    }
   }
 }
 
