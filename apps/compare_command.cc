@@ -9,15 +9,22 @@
 //
 // Every config is loaded and validated before any work (apps/
 // solver_config.h; exit 2 naming the file, key and allowed values). A
-// reference solve (Gauss-Newton + CHOLMOD to convergence) runs for every
-// distinct robust loss among the configs, so each row has the gap of its
-// final cost to the exact optimum of the same energy. Outputs (atomic):
+// reference solve runs for every distinct robust loss among the configs
+// (solvers/bundle_reference.h: Levenberg-Marquardt + CHOLMOD to
+// convergence, then with the dense association frozen until it is at a
+// fixed point or no longer matters), so each
+// row has the gap of its final cost to an optimum of the same energy. A row
+// whose |gap| exceeds its config's compare.cost_tolerance is flagged, with
+// the reason (how the solver stopped, PCG steps cut at their iteration
+// limit, a reference that did not converge). Outputs (atomic):
 //   compare.json / compare.csv / compare.md   the table (also printed)
 //   cost_vs_iteration.svg, cost_vs_time.svg    one curve per config
 //   poses/<config>.txt                        TUM, keyframe timestamps
 //                                             (PROBLEM: the pose index)
 //   problem.bin                               the problem at its start
 //   report.html                               all of it on one page
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,6 +55,7 @@
 #include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
 #include "solvers/bundle_problem.h"
+#include "solvers/bundle_reference.h"
 #include "solvers/solver.h"
 
 namespace bundle {
@@ -94,6 +102,7 @@ struct Row {
   SolverSummary summary;
   std::vector<Pose3d> poses;
   double reference_cost = -1.0;  // < 0: no reference
+  const ReferenceSummary* reference = nullptr;
   TrajectoryErrors errors;
 };
 
@@ -263,20 +272,16 @@ SolverSummary SolveFromStart(const SolverOptions& options,
   return Solve(options, &nlls);
 }
 
-// The reference for a config: Gauss-Newton + CHOLMOD with the config's loss
-// and threads, iterated to tight tolerances.
-SolverOptions ReferenceOptions(const SolverOptions& config) {
-  SolverOptions reference;
-  reference.type = SolverType::kGaussNewton;
-  reference.linear = LinearSolverType::kCholmod;
-  reference.max_iterations = 100;
-  reference.function_tolerance = 1e-14;
-  reference.gradient_tolerance = 1e-14;
-  reference.parameter_tolerance = 1e-12;
-  reference.override_loss = config.override_loss;
-  reference.loss = config.loss;
-  reference.num_threads = config.num_threads;
-  return reference;
+// The reference of a config's loss (solvers/bundle_reference.h) from the
+// common start; leaves the problem's poses at the reference point.
+ReferenceSummary SolveReferenceFromStart(const SolverOptions& config,
+                                         ComparisonProblem* p) {
+  for (int i = 0; i < p->problem.NumPoses(); ++i) {
+    p->problem.SetPose(i, p->initial[i]);
+  }
+  BundleReferenceOptions options;
+  options.solver = ReferenceSolverOptions(config);
+  return SolveReference(options, &p->problem);
 }
 
 std::string Cell(double value, int digits) {
@@ -299,12 +304,83 @@ std::vector<std::string> Header(bool gt, bool reference) {
     h.push_back("rpe_trans_rmse_m");
     h.push_back("rpe_rot_rmse_deg");
   }
+  if (reference) h.push_back("flag");
   return h;
 }
 
 double RelativeGap(const Row& r) {
   return (r.summary.final_cost - r.reference_cost) /
          std::max(r.reference_cost, 1e-300);
+}
+
+bool WithinTolerance(const Row& r) {
+  return std::abs(RelativeGap(r)) <= r.config->cost_tolerance;
+}
+
+// Why a row's |gap| exceeds its tolerance (empty when it does not).
+std::string FlagReason(const Row& r) {
+  if (r.reference == nullptr || WithinTolerance(r)) return "";
+  const double gap = RelativeGap(r);
+  const std::string tolerance = FormatDouble(r.config->cost_tolerance, 3);
+  std::string reason;
+  if (gap < 0.0) {
+    reason = "below the reference by " + FormatDouble(-gap, 3) + " > " +
+             tolerance + ": ";
+    if (!r.reference->converged) {
+      reason += "the reference is not converged";
+    } else if (!r.reference->fixed_point &&
+               -gap <= r.reference->association_resolution) {
+      reason += "within the resolution " +
+                FormatDouble(r.reference->association_resolution, 3) +
+                " of the piecewise dense energy (another set of switched "
+                "rows)";
+    } else {
+      reason += "another local minimum of the piecewise dense energy";
+    }
+    return reason;
+  }
+  reason = "gap " + FormatDouble(gap, 3) + " > " + tolerance + ": ";
+  if (!r.reference->fixed_point && gap <= r.reference->association_resolution) {
+    reason += "within the resolution " +
+              FormatDouble(r.reference->association_resolution, 3) +
+              " of the piecewise dense energy (" +
+              std::to_string(r.reference->last_frozen_changes) +
+              " rows switch association at the frozen optimum), so the "
+              "tolerance is finer than the live energy resolves; ";
+  }
+  switch (r.summary.termination) {
+    case TerminationType::kFailure:
+      reason += "failed (" + r.summary.message + ")";
+      break;
+    case TerminationType::kNoConvergence:
+      reason += "iteration limit (" + r.summary.message + ")";
+      break;
+    case TerminationType::kConvergence:
+      reason += "stopped by its own test short of the optimum (" +
+                r.summary.message + ")";
+      break;
+  }
+  const SolverOptions& o = r.config->solver;
+  const bool pcg = (o.type == SolverType::kGaussNewton ||
+                    o.type == SolverType::kLevenbergMarquardt) &&
+                   o.linear == LinearSolverType::kPcg;
+  if (pcg) {
+    int capped = 0;
+    int steps = 0;
+    for (const IterationSummary& it : r.summary.per_iteration) {
+      if (it.iteration == 0) continue;
+      ++steps;
+      if (it.linear_iterations >= o.pcg_max_iterations) ++capped;
+    }
+    if (capped > 0) {
+      reason += "; PCG stopped at solver.pcg_max_iterations = " +
+                std::to_string(o.pcg_max_iterations) + " in " +
+                std::to_string(capped) + " of " + std::to_string(steps) +
+                " steps (inexact steps)";
+    }
+  }
+  if (!r.reference->converged) reason += "; the reference is not converged";
+  return reason;
 }
 
 std::vector<std::string> Cells(const Row& r, bool gt, bool reference) {
@@ -328,6 +404,10 @@ std::vector<std::string> Cells(const Row& r, bool gt, bool reference) {
     c.push_back(r.errors.ate_ok ? Cell(r.errors.ate.translation.rmse, 4) : "-");
     c.push_back(r.errors.rpe_ok ? Cell(r.errors.rpe.translation.rmse, 4) : "-");
     c.push_back(r.errors.rpe_ok ? Cell(r.errors.rpe.rotation.rmse, 4) : "-");
+  }
+  if (reference) {
+    const std::string reason = FlagReason(r);
+    c.push_back(reason.empty() ? "ok" : "FLAG: " + reason);
   }
   return c;
 }
@@ -363,7 +443,12 @@ std::string MarkdownTable(const std::vector<std::string>& header,
   out += "\n";
   for (const auto& row : rows) {
     out += "|";
-    for (const std::string& cell : row) out += " " + cell + " |";
+    for (const std::string& cell : row) {
+      std::string escaped;
+      for (char c : cell)
+        escaped += c == '|' ? std::string("\\|") : std::string(1, c);
+      out += " " + escaped + " |";
+    }
     out += "\n";
   }
   return out;
@@ -468,7 +553,9 @@ Status RunCompare(const CompareArgs& args) {
 
   // --- references (one per distinct loss), then every config
   const bool with_reference = !args.no_reference;
-  std::map<std::tuple<bool, int, double>, SolverSummary> references;
+  // std::map: stable addresses for the rows' pointers.
+  std::map<std::tuple<bool, int, double>, ReferenceSummary> references;
+  std::vector<std::pair<std::string, const ReferenceSummary*>> reference_list;
   std::vector<Row> rows;
   for (const SolverConfig& config : configs) {
     Row row;
@@ -480,10 +567,15 @@ Status RunCompare(const CompareArgs& args) {
           o.override_loss ? o.loss.scale : 0.0);
       auto it = references.find(key);
       if (it == references.end()) {
-        it = references.emplace(key, SolveFromStart(ReferenceOptions(o), &p))
-                 .first;
+        it = references.emplace(key, SolveReferenceFromStart(o, &p)).first;
+        reference_list.emplace_back(LossName(o), &it->second);
+        if (!args.quiet) {
+          std::cerr << "bundlekit compare: reference (loss " << LossName(o)
+                    << "): " << it->second.message << "\n";
+        }
       }
-      row.reference_cost = it->second.final_cost;
+      row.reference_cost = it->second.cost;
+      row.reference = &it->second;
     }
     row.summary = SolveFromStart(config.solver, &p);
     row.poses = p.problem.Poses();
@@ -501,7 +593,16 @@ Status RunCompare(const CompareArgs& args) {
   std::vector<std::vector<std::string>> cells;
   for (const Row& r : rows) cells.push_back(Cells(r, gt, with_reference));
   const std::string terminal = TerminalTable(header, cells);
-  if (!args.quiet) std::cout << terminal;
+  if (!args.quiet) {
+    std::cout << terminal;
+    int flagged = 0;
+    for (const Row& r : rows) flagged += FlagReason(r).empty() ? 0 : 1;
+    if (with_reference) {
+      std::cout << flagged << " of " << rows.size()
+                << " config(s) flagged: |relative_gap| above "
+                   "compare.cost_tolerance\n";
+    }
+  }
   BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "compare.md"),
                                              MarkdownTable(header, cells)));
   BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "compare.csv"),
@@ -516,6 +617,32 @@ Status RunCompare(const CompareArgs& args) {
                      {"has_ground_truth", gt}};
   if (!from_file) json["bundling_s"] = p.bundling_s;
   json["initial"] = ErrorsJson(initial_errors);
+  if (with_reference) {
+    Json refs = Json::array();
+    for (const auto& [loss, ref] : reference_list) {
+      Json j;
+      j["loss"] = loss;
+      j["converged"] = ref->converged;
+      j["cost"] = ref->cost;
+      j["gradient_max_norm"] = ref->gradient_max_norm;
+      j["smooth_gradient_max_norm"] = ref->smooth_gradient_max_norm;
+      j["fixed_point"] = ref->fixed_point;
+      j["frozen_optimum_cost"] = ref->frozen_optimum_cost;
+      j["association_resolution"] = ref->association_resolution;
+      j["rows_switching_at_frozen_optimum"] = ref->last_frozen_changes;
+      // The live solve alone (the reference before the frozen rounds).
+      j["live_cost"] = ref->live.final_cost;
+      j["live_iterations"] = ref->live.iterations;
+      j["live_termination"] = TerminationTypeName(ref->live.termination);
+      j["frozen_rounds"] = ref->frozen.size();
+      j["association_changes"] = ref->association_changes;
+      j["dense_rows"] = ref->num_dense_rows;
+      j["time_s"] = ref->total_time_s;
+      j["message"] = ref->message;
+      refs.push_back(j);
+    }
+    json["references"] = refs;
+  }
   Json results = Json::array();
   for (const Row& r : rows) {
     Json j;
@@ -528,7 +655,9 @@ Status RunCompare(const CompareArgs& args) {
     if (with_reference) {
       j["reference_cost"] = r.reference_cost;
       j["relative_gap"] = RelativeGap(r);
-      j["within_tolerance"] = RelativeGap(r) <= r.config->cost_tolerance;
+      j["within_tolerance"] = WithinTolerance(r);
+      j["reference_converged"] = r.reference->converged;
+      j["flag"] = FlagReason(r);
     }
     j["summary"] = SolverSummaryJson(r.summary, true);
     j["evaluation"] = ErrorsJson(r.errors);
@@ -579,6 +708,9 @@ Status RunCompare(const CompareArgs& args) {
   if (initial_errors.ate_ok) {
     facts.push_back({"initial keyframe ATE RMSE [m]",
                      FormatDouble(initial_errors.ate.translation.rmse, 4)});
+  }
+  for (const auto& [loss, ref] : reference_list) {
+    facts.push_back({"reference (loss " + loss + ")", ref->message});
   }
   report.AddKeyValues(facts);
   report.AddSection("Results");

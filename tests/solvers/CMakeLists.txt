@@ -5,6 +5,8 @@ bundle_add_test(SOURCE solver_test.cc DEPS Bundle::solvers bundle_solvers_testin
   TIMEOUT 300)
 bundle_add_test(SOURCE bundle_problem_test.cc
   DEPS Bundle::solvers bundle_solvers_testing)
+bundle_add_test(SOURCE bundle_reference_test.cc
+  DEPS Bundle::solvers bundle_solvers_testing)
 bundle_add_test(SOURCE pcg_test.cc DEPS Bundle::solvers)
 bundle_add_benchmark(SOURCE solver_benchmark.cc
   DEPS Bundle::solvers bundle_solvers_testing)
