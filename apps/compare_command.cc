@@ -340,6 +340,15 @@ std::string FlagReason(const Row& r) {
     return reason;
   }
   reason = "gap " + FormatDouble(gap, 3) + " > " + tolerance + ": ";
+  const double live = r.reference->live.final_cost;
+  if (r.reference->cost < live && std::abs(r.summary.final_cost - live) <=
+                                      r.config->cost_tolerance * live) {
+    return reason +
+           "at the reference's live-association optimum (its first stage); "
+           "the reference's frozen rounds found a lower piece of the "
+           "piecewise dense energy that a solver of the live energy does not "
+           "reach";
+  }
   if (!r.reference->fixed_point && gap <= r.reference->association_resolution) {
     reason += "within the resolution " +
               FormatDouble(r.reference->association_resolution, 3) +
