@@ -24,6 +24,11 @@
 # The synthetic bounds stay: those cases were not re-run here.
 # The solver configs' gaps to the CHOLMOD reference are bounded by each
 # file's compare.cost_tolerance (configs/solvers), not here.
+# compare on tum_fr1_xyz_300 (issue 18 item 5, compare_tum_regression_test):
+# the global problem's dense energy resolves its optimum to ~1e-4 (147 rows
+# switch association at the frozen optimum), so the configs whose tolerance
+# is finer are flagged by compare with that reason; the bound is the number
+# of flagged configs measured (2026-12-17, build of issue18-convergence).
 synthetic_loop:
   ate_rmse_m: 0.004
   mesh_mean_distance_m: 0.0025
@@ -49,3 +54,5 @@ tum_fr1_xyz_300:
   rpe_translation_rmse_m: 0.0047
   rpe_rotation_rmse_deg: 0.33
   max_invalid_frames: 0
+compare_tum_fr1_xyz_300:
+  max_flagged: 9
