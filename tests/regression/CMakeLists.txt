@@ -18,7 +18,7 @@ bundle_add_test(SOURCE sharded_regression_test.cc
   DEPS bundle_testing_bundling Bundle::io LABELS regression TIMEOUT 900)
 bundle_add_test(SOURCE compare_tum_regression_test.cc
   DEPS Bundle::io Bundle::util bundle_testing nlohmann_json::nlohmann_json
-  ARGS $<TARGET_FILE:bundlekit> LABELS regression TIMEOUT 1800)
+  ARGS $<TARGET_FILE:bundlekit> LABELS regression TIMEOUT 900)
 add_dependencies(test_regression_compare_tum_regression_test bundlekit)
 target_compile_definitions(test_regression_compare_tum_regression_test
   PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

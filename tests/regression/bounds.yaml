@@ -28,7 +28,8 @@
 # the global problem's dense energy resolves its optimum to ~1e-4 (147 rows
 # switch association at the frozen optimum), so the configs whose tolerance
 # is finer are flagged by compare with that reason; the bound is the number
-# of flagged configs measured (2026-12-17, build of issue18-convergence).
+# of flagged configs measured (2026-12-17, build of issue18-convergence: 9
+# of 13; the test leaves newton, one of the 9, out for its run time).
 synthetic_loop:
   ate_rmse_m: 0.004
   mesh_mean_distance_m: 0.0025
@@ -55,4 +56,4 @@ tum_fr1_xyz_300:
   rpe_rotation_rmse_deg: 0.33
   max_invalid_frames: 0
 compare_tum_fr1_xyz_300:
-  max_flagged: 9
+  max_flagged: 8

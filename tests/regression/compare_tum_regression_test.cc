@@ -45,11 +45,18 @@ double Bound(const std::string& key) {
   return value;
 }
 
+// Every shipped config but newton: its Hessian by central differences of
+// the gradient costs 2n gradients per iteration (168 on this problem), about
+// 400 s of the test's time on 2 cores; the synthetic compare regression
+// keeps it covered.
 std::string SolverConfigFiles() {
   std::vector<std::string> files;
   for (const auto& entry : std::filesystem::directory_iterator(
            std::string(BUNDLE_SOURCE_DIR) + "/configs/solvers")) {
-    if (entry.path().extension() == ".yaml") files.push_back(entry.path());
+    if (entry.path().extension() == ".yaml" &&
+        entry.path().stem() != "newton") {
+      files.push_back(entry.path());
+    }
   }
   std::sort(files.begin(), files.end());
   std::string all;
