@@ -35,6 +35,16 @@ Status ReadTerms(const ConfigSection& s, BundleTermOptions* terms) {
       s.Get("dense_min_normal_dot", &terms->dense.min_normal_dot));
   BUNDLE_RETURN_IF_ERROR(
       s.Get("dense_max_depth_difference", &terms->dense.max_depth_difference));
+  if (s.Has("dense_color_signal")) {
+    std::string text;
+    BUNDLE_RETURN_IF_ERROR(s.Get("dense_color_signal", &text));
+    if (!ParsePhotometricSignal(text, &terms->dense.photometric_signal)) {
+      return InvalidArgument(
+          s.Key("dense_color_signal") + " = '" + text +
+          "'; must be one of intensity, gradient_magnitude (" +
+          s.config()->Origin(s.Key("dense_color_signal")) + ")");
+    }
+  }
   BUNDLE_RETURN_IF_ERROR(
       s.Get("sparse_noise_aware", &terms->sparse_noise_aware));
   const ConfigSection noise = s.Section("sparse_noise");
@@ -56,6 +66,7 @@ Status ReadLevel(const ConfigSection& s, LevelOptions* level) {
   BUNDLE_RETURN_IF_ERROR(
       s.Get("color_weight_schedule", &level->color_weight_schedule));
   BUNDLE_RETURN_IF_ERROR(s.Get("dense", &level->dense));
+  BUNDLE_RETURN_IF_ERROR(s.Get("color_gain", &level->color_gain));
   BUNDLE_RETURN_IF_ERROR(s.Get("max_residual", &level->max_residual));
   return s.Get("max_outlier_rounds", &level->max_outlier_rounds);
 }
@@ -152,6 +163,7 @@ Status ReadPipelineOptions(Config* config, PipelineOptions* options) {
   BUNDLE_RETURN_IF_ERROR(refine.Get("enabled", &b.refine.enabled));
   BUNDLE_RETURN_IF_ERROR(ReadSolverSection(refine, &b.refine.solver));
   BUNDLE_RETURN_IF_ERROR(ReadTerms(refine, &b.refine.terms));
+  BUNDLE_RETURN_IF_ERROR(refine.Get("color_gain", &b.refine.color_gain));
   BUNDLE_RETURN_IF_ERROR(
       refine.Get("max_neighbor_offset", &b.refine.max_neighbor_offset));
   BUNDLE_RETURN_IF_ERROR(

@@ -133,8 +133,10 @@ refine:                         # all frames, sparse + dense (beyond BF)
     min_sigma: 0.0005           # m
   sparse_weight: 1.0            # whitened keypoints: sigma units
   depth_weight: 1.0e5           # 1 / (3.2 mm)^2 per point-to-plane metre
-  color_weight: 1.0e4           # 1 / 0.01^2 per gradient-magnitude unit at 80x60
+  color_weight: 1.0e3           # 1 / 0.032^2 per intensity unit (the resampling error of the 80x60 cache)
   dense_max_distance: 0.02      # m; association gate of the dense terms (chunk/global keep 0.15)
+  dense_color_signal: intensity # intensity (the same in every view) | gradient_magnitude (BundleFusion eq. 4; scales with the viewing distance, biases the poses)
+  color_gain: true              # per dense pair, frame j's colour scaled by its exposure ratio to frame i
   dense_pixel_stride: 2
   dense_level_widths: []        # coarse-to-fine dense caches, e.g. [80, 160, 320] (the first = frames.dense.width); [] = frames.dense alone; finer ones re-read the frames
   dense_level_strides: [2]      # pixel stride per level (the last repeats)

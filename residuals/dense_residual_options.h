@@ -8,6 +8,36 @@
 
 namespace bundle {
 
+// The image the photometric residual compares (photometric_residual.h).
+enum class PhotometricSignal {
+  // Intensity (Park et al. 2017; Open3D's coloured ICP): the same in every
+  // view of a Lambertian surface.
+  kIntensity,
+  // Intensity-gradient magnitude in pixel units (BundleFusion eq. 4):
+  // invariant to brightness offsets, but it scales with the viewing
+  // distance and angle (pixels per metre of surface), which pulls the poses
+  // of views at different distances (measured: 2 mm ATE on exact synthetic
+  // data started at the truth, intensity 0.24 mm).
+  kGradientMagnitude,
+};
+
+inline const char* PhotometricSignalName(PhotometricSignal signal) {
+  return signal == PhotometricSignal::kIntensity ? "intensity"
+                                                 : "gradient_magnitude";
+}
+
+inline bool ParsePhotometricSignal(const std::string& text,
+                                   PhotometricSignal* signal) {
+  for (PhotometricSignal s :
+       {PhotometricSignal::kIntensity, PhotometricSignal::kGradientMagnitude}) {
+    if (text == PhotometricSignalName(s)) {
+      *signal = s;
+      return true;
+    }
+  }
+  return false;
+}
+
 struct DenseResidualOptions {
   // A pixel of frame j transformed into frame i is associated with i's
   // point only if they are closer than this (metres); otherwise the residual
@@ -18,6 +48,9 @@ struct DenseResidualOptions {
   // Photometric: the projected depth must agree with i's depth at the
   // nearest pixel within this many metres (occlusion check); <= 0 disables.
   double max_depth_difference = 0.15;
+  // Photometric: the compared image (BundleFusion's by default; the
+  // refinement's default is the intensity, bundling_options.cc).
+  PhotometricSignal photometric_signal = PhotometricSignal::kGradientMagnitude;
 
   bool Validate(std::string* error) const {
     auto fail = [&](const std::string& m) {

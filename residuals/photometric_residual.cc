@@ -10,11 +10,13 @@ namespace bundle {
 PhotometricResidual::PhotometricResidual(const DenseFrame* frame_i,
                                          const DenseFrame* frame_j,
                                          std::size_t pixel_j,
-                                         const DenseResidualOptions& options)
+                                         const DenseResidualOptions& options,
+                                         double gain)
     : frame_i(frame_i), frame_j(frame_j), pixel_j(pixel_j), options(options) {
-  if (frame_j->HasValidDepth(pixel_j) && !frame_j->gradient_u.empty() &&
-      !frame_i->gradient_u.empty()) {
-    reference = internal::GradientMagnitude(*frame_j, pixel_j);
+  if (internal::OnSmoothSurface(*frame_j, pixel_j) &&
+      !frame_j->gradient_u.empty() && !frame_i->gradient_u.empty()) {
+    reference = gain * internal::PhotometricValue(*frame_j, pixel_j,
+                                                  options.photometric_signal);
     valid_j = std::isfinite(reference);
     point_in_cam_j = frame_j->PointInCam(pixel_j);
   }
@@ -22,9 +24,9 @@ PhotometricResidual::PhotometricResidual(const DenseFrame* frame_i,
 
 ceres::CostFunction* PhotometricResidual::Create(
     const DenseFrame* frame_i, const DenseFrame* frame_j, std::size_t pixel_j,
-    const DenseResidualOptions& options) {
+    const DenseResidualOptions& options, double gain) {
   return new ceres::AutoDiffCostFunction<PhotometricResidual, 1, 7, 7>(
-      new PhotometricResidual(frame_i, frame_j, pixel_j, options));
+      new PhotometricResidual(frame_i, frame_j, pixel_j, options, gain));
 }
 
 bool PhotometricResidualAnalytic::Evaluate(const double* world_from_cam_i,
@@ -88,10 +90,12 @@ void PhotometricPairAnalytic::Evaluate(const double* world_from_cam_i,
   const DensePairPoses poses(world_from_cam_i, world_from_cam_j);
   const CameraIntrinsics& camera = frame_i.camera;
   const int width = frame_i.width;
+  const PhotometricSignal signal = options_.photometric_signal;
   for (int k = 0; k < num_rows; ++k) {
     const std::size_t pixel_j = static_cast<std::size_t>(pixels_j[k]);
-    if (!frame_j.HasValidDepth(pixel_j)) continue;
-    const double reference = internal::GradientMagnitude(frame_j, pixel_j);
+    if (!internal::OnSmoothSurface(frame_j, pixel_j)) continue;
+    const double reference =
+        gain_ * internal::PhotometricValue(frame_j, pixel_j, signal);
     if (!std::isfinite(reference)) continue;
     Eigen::Vector3d world;
     const Eigen::Vector3d q =
@@ -107,10 +111,12 @@ void PhotometricPairAnalytic::Evaluate(const double* world_from_cam_i,
       cell = static_cast<std::size_t>(frozen[k]);
       const int iu = static_cast<int>(cell % width);
       const int iv = static_cast<int>(cell / width);
-      const double g00 = internal::GradientMagnitude(frame_i, cell);
-      const double g10 = internal::GradientMagnitude(frame_i, cell + 1);
-      const double g01 = internal::GradientMagnitude(frame_i, cell + width);
-      const double g11 = internal::GradientMagnitude(frame_i, cell + width + 1);
+      const double g00 = internal::PhotometricValue(frame_i, cell, signal);
+      const double g10 = internal::PhotometricValue(frame_i, cell + 1, signal);
+      const double g01 =
+          internal::PhotometricValue(frame_i, cell + width, signal);
+      const double g11 =
+          internal::PhotometricValue(frame_i, cell + width + 1, signal);
       const double a = pixel[0] - iu;
       const double b = pixel[1] - iv;
       r = (1.0 - b) * ((1.0 - a) * g00 + a * g10) +
@@ -135,6 +141,43 @@ void PhotometricPairAnalytic::Evaluate(const double* world_from_cam_i,
       DensePairFactorRow(world, dr_dworld, u + kDensePairFactorRank * k);
     }
   }
+}
+
+double EstimatePhotometricGain(const DenseFrame& frame_i,
+                               const DenseFrame& frame_j,
+                               const double* world_from_cam_i,
+                               const double* world_from_cam_j,
+                               const int* pixels_j, int num_rows,
+                               const DenseResidualOptions& options) {
+  if (frame_j.gradient_u.empty() || frame_i.gradient_u.empty()) return 1.0;
+  const DensePairPoses poses(world_from_cam_i, world_from_cam_j);
+  double sum_i = 0.0;
+  double sum_j = 0.0;
+  int count = 0;
+  for (int k = 0; k < num_rows; ++k) {
+    const std::size_t pixel_j = static_cast<std::size_t>(pixels_j[k]);
+    if (!internal::OnSmoothSurface(frame_j, pixel_j)) continue;
+    const double value_j = internal::PhotometricValue(
+        frame_j, pixel_j, options.photometric_signal);
+    if (!std::isfinite(value_j)) continue;
+    Eigen::Vector3d world;
+    const Eigen::Vector3d q =
+        poses.IntoCamI(frame_j.PointInCam(pixel_j), &world);
+    double value_i = 0.0;
+    double dg_du = 0.0;
+    double dg_dv = 0.0;
+    if (!internal::Photometric(frame_i, q, 0.0, options, &value_i, &dg_du,
+                               &dg_dv)) {
+      continue;
+    }
+    sum_i += value_i;
+    sum_j += value_j;
+    ++count;
+  }
+  if (count < kMinPhotometricGainRows || !(sum_j > 0.0)) return 1.0;
+  const double gain = sum_i / sum_j;
+  return gain >= 1.0 / kMaxPhotometricGain && gain <= kMaxPhotometricGain ? gain
+                                                                          : 1.0;
 }
 
 }  // namespace bundle

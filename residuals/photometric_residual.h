@@ -1,16 +1,20 @@
-// Dense colour residual (BundleFusion eq. 4, intensity-gradient consistency):
-// pixel k of frame j, with camera-frame point p_j, is transformed into camera
-// i, q = cam_i_from_world * world_from_cam_j * p_j, and projected with i's
-// pinhole camera to (u, v). One residual (intensity units per pixel):
-//   r = G_i(u, v) - G_j(k),   G = |grad I| = sqrt(gradient_u^2 + gradient_v^2)
-// with G_i sampled bilinearly (dense_frame.h) so r is differentiable in the
-// poses; the gradient magnitude is invariant to in-plane rotation and to
-// brightness offsets.
-// Invalid (zero residual and Jacobian, return true): j's pixel without depth
-// or gradient, q behind camera i, (u, v) outside i's image or next to a pixel
-// without gradient, or (when DenseResidualOptions::max_depth_difference > 0)
-// i's depth at the nearest pixel missing or differing from q_z by more than
-// that (occlusion).
+// Dense colour residual (BundleFusion eq. 4; the colour term of Park et al.
+// 2017): pixel k of frame j, with camera-frame point p_j, is transformed into
+// camera i, q = cam_i_from_world * world_from_cam_j * p_j, and projected with
+// i's pinhole camera to (u, v). One residual (signal units per pixel):
+//   r = S_i(u, v) - gain * S_j(k)
+// with S the intensity or the intensity-gradient magnitude
+// |grad I| = sqrt(gradient_u^2 + gradient_v^2)
+// (DenseResidualOptions::photometric_signal), S_i sampled bilinearly
+// (dense_frame.h) so r is differentiable in the poses, and gain the pair's
+// exposure ratio (EstimatePhotometricGain; 1 without compensation).
+// Invalid (zero residual and Jacobian, return true): j's pixel without depth,
+// without a normal (a depth discontinuity: its colour mixes two surfaces
+// that part in other views) or without gradient; q behind camera i; (u, v)
+// outside i's image or in a cell with a pixel without gradient, depth or
+// normal; or (when DenseResidualOptions::max_depth_difference > 0) i's depth
+// at the nearest pixel differing from q_z by more than that (occlusion).
+// Frames without normals skip the normal tests.
 #ifndef RESIDUALS_PHOTOMETRIC_RESIDUAL_H_
 #define RESIDUALS_PHOTOMETRIC_RESIDUAL_H_
 
@@ -30,17 +34,29 @@ namespace bundle {
 
 namespace internal {
 
-// Gradient magnitude of pixel index (NaN when a gradient is missing).
-inline double GradientMagnitude(const DenseFrame& frame, std::size_t index) {
+// The signal S of pixel index (NaN when a gradient is missing).
+inline double PhotometricValue(const DenseFrame& frame, std::size_t index,
+                               PhotometricSignal signal) {
   const double gu = frame.gradient_u[index];
   const double gv = frame.gradient_v[index];
+  if (signal == PhotometricSignal::kIntensity) {
+    return std::isfinite(gu + gv) ? static_cast<double>(frame.intensity[index])
+                                  : gu + gv;
+  }
   return std::sqrt(gu * gu + gv * gv);
 }
 
-// The shared maths. Samples G_i at the projection of q; returns false
+// Pixel index is on a smooth surface: valid depth and (when the frame has
+// normals) a valid normal.
+inline bool OnSmoothSurface(const DenseFrame& frame, std::size_t index) {
+  return frame.HasValidDepth(index) &&
+         (frame.normals.empty() || frame.HasValidNormal(index));
+}
+
+// The shared maths. Samples S_i at the projection of q; returns false
 // (residual untouched) when invalid. On success also returns the derivative
-// of the bilinear G_i with respect to (u, v) at the scalar position and the
-// pixel position, for the analytic Jacobian.
+// of the bilinear S_i with respect to (u, v) at the scalar position, for the
+// analytic Jacobian.
 // `cell`, when non-null, receives the index of the cell's top-left pixel.
 template <typename T>
 bool Photometric(const DenseFrame& frame_i,
@@ -72,10 +88,16 @@ bool Photometric(const DenseFrame& frame_i,
   const int iu = std::min(static_cast<int>(std::floor(u0)), width - 2);
   const int iv = std::min(static_cast<int>(std::floor(v0)), height - 2);
   const std::size_t index = frame_i.Index(iu, iv);
-  const double g00 = GradientMagnitude(frame_i, index);
-  const double g10 = GradientMagnitude(frame_i, index + 1);
-  const double g01 = GradientMagnitude(frame_i, index + width);
-  const double g11 = GradientMagnitude(frame_i, index + width + 1);
+  const std::size_t corners[4] = {index, index + 1, index + width,
+                                  index + width + 1};
+  for (const std::size_t c : corners) {
+    if (!OnSmoothSurface(frame_i, c)) return false;
+  }
+  const PhotometricSignal signal = options.photometric_signal;
+  const double g00 = PhotometricValue(frame_i, corners[0], signal);
+  const double g10 = PhotometricValue(frame_i, corners[1], signal);
+  const double g01 = PhotometricValue(frame_i, corners[2], signal);
+  const double g11 = PhotometricValue(frame_i, corners[3], signal);
   if (!std::isfinite(g00 + g10 + g01 + g11)) return false;
   const T fu = pixel[0] - T(iu);
   const T fv = pixel[1] - T(iv);
@@ -96,9 +118,11 @@ struct PhotometricResidual {
   static constexpr int kNumResiduals = 1;
 
   // Frames are not owned and must outlive the functor; both need gradients.
+  // gain: the pair's exposure ratio (EstimatePhotometricGain).
   PhotometricResidual(const DenseFrame* frame_i, const DenseFrame* frame_j,
                       std::size_t pixel_j,
-                      const DenseResidualOptions& options = {});
+                      const DenseResidualOptions& options = {},
+                      double gain = 1.0);
 
   template <typename T>
   bool operator()(const T* world_from_cam_i, const T* world_from_cam_j,
@@ -119,7 +143,8 @@ struct PhotometricResidual {
   static ceres::CostFunction* Create(const DenseFrame* frame_i,
                                      const DenseFrame* frame_j,
                                      std::size_t pixel_j,
-                                     const DenseResidualOptions& options = {});
+                                     const DenseResidualOptions& options = {},
+                                     double gain = 1.0);
 
   const DenseFrame* frame_i;
   const DenseFrame* frame_j;
@@ -127,7 +152,7 @@ struct PhotometricResidual {
   const DenseResidualOptions options;
   bool valid_j = false;
   Eigen::Vector3d point_in_cam_j = Eigen::Vector3d::Zero();
-  double reference = 0.0;  // G_j(k)
+  double reference = 0.0;  // gain * S_j(k)
 };
 
 // Analytic sibling (1x6 Jacobians, nullable, left tangent):
@@ -139,8 +164,9 @@ struct PhotometricResidualAnalytic {
 
   PhotometricResidualAnalytic(const DenseFrame* frame_i,
                               const DenseFrame* frame_j, std::size_t pixel_j,
-                              const DenseResidualOptions& options = {})
-      : functor(frame_i, frame_j, pixel_j, options) {}
+                              const DenseResidualOptions& options = {},
+                              double gain = 1.0)
+      : functor(frame_i, frame_j, pixel_j, options, gain) {}
 
   bool Evaluate(const double* world_from_cam_i, const double* world_from_cam_j,
                 double* residual, double* jacobian_i, double* jacobian_j) const;
@@ -151,13 +177,14 @@ struct PhotometricResidualAnalytic {
 // Pair path (dense_pair.h): the residuals of pixels `pixels_j` of frame j
 // against frame i in one loop, per pixel the maths (and the validity) of
 // PhotometricResidual, and the factor rows u = [w x g ; g], g = dr/dw =
-// R_i dpi/dq^T [dG/du dG/dv]^T. Frames are not owned, must outlive this
+// R_i dpi/dq^T [dS/du dS/dv]^T. Frames are not owned, must outlive this
 // object and both need gradients (else every row is invalid).
 class PhotometricPairAnalytic {
  public:
   PhotometricPairAnalytic(const DenseFrame* frame_i, const DenseFrame* frame_j,
-                          const DenseResidualOptions& options = {})
-      : frame_i_(frame_i), frame_j_(frame_j), options_(options) {}
+                          const DenseResidualOptions& options = {},
+                          double gain = 1.0)
+      : frame_i_(frame_i), frame_j_(frame_j), options_(options), gain_(gain) {}
 
   // As PointToPlanePairAnalytic::Evaluate; the association of a row is the
   // top-left pixel of its bilinear cell in frame i. Frozen, the residual is
@@ -169,11 +196,31 @@ class PhotometricPairAnalytic {
                 const DenseAssociation* frozen, double* residuals, double* u,
                 DenseAssociation* association) const;
 
+  // The autodiff functor of row pixel_j (PhotometricResidual::Create).
+  ceres::CostFunction* CreateCostFunction(std::size_t pixel_j) const {
+    return PhotometricResidual::Create(frame_i_, frame_j_, pixel_j, options_,
+                                       gain_);
+  }
+
  private:
   const DenseFrame* frame_i_;
   const DenseFrame* frame_j_;
   DenseResidualOptions options_;
+  double gain_;
 };
+
+// The exposure ratio of a pair at the given poses: the sum of S_i over the
+// sum of S_j at the valid rows of pixels_j (PhotometricResidual's
+// association and gates); 1 with fewer than kMinPhotometricGainRows valid
+// rows or a ratio outside [1 / kMaxPhotometricGain, kMaxPhotometricGain].
+constexpr int kMinPhotometricGainRows = 50;
+constexpr double kMaxPhotometricGain = 2.0;
+double EstimatePhotometricGain(const DenseFrame& frame_i,
+                               const DenseFrame& frame_j,
+                               const double* world_from_cam_i,
+                               const double* world_from_cam_j,
+                               const int* pixels_j, int num_rows,
+                               const DenseResidualOptions& options);
 
 }  // namespace bundle
 

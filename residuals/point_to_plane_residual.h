@@ -169,6 +169,11 @@ class PointToPlanePairAnalytic {
                 const DenseAssociation* frozen, double* residuals, double* u,
                 DenseAssociation* association) const;
 
+  // The autodiff functor of row pixel_j (PointToPlaneResidual::Create).
+  ceres::CostFunction* CreateCostFunction(std::size_t pixel_j) const {
+    return PointToPlaneResidual::Create(frame_i_, frame_j_, pixel_j, options_);
+  }
+
  private:
   const DenseFrame* frame_i_;
   const DenseFrame* frame_j_;

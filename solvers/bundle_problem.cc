@@ -49,14 +49,14 @@ std::unique_ptr<ResidualTerm> MakeTerm(Analytic analytic,
 }
 
 // The dense residuals of one family (PairAnalytic: PointToPlanePairAnalytic
-// or PhotometricPairAnalytic, residuals/dense_pair.h; Functor: the family's
-// autodiff functor) of frame j's selected pixels against frame i: one
-// residual row per pixel, evaluated in one loop by the per-pixel maths, no
-// heap object per pixel. The problem applies the robust loss per row
-// (LossScope::kPerResidual), so costs and derivatives equal those of one
-// block per pixel. The Jacobians are factored (J_b = U B_b, dense_pair.h),
-// which the evaluator uses for the normal equations. With a frozen
-// association the rows keep it (and Ceres gets no cost function).
+// or PhotometricPairAnalytic, residuals/dense_pair.h, which also creates the
+// family's autodiff functor per row) of frame j's selected pixels against
+// frame i: one residual row per pixel, evaluated in one loop by the
+// per-pixel maths, no heap object per pixel. The problem applies the robust
+// loss per row (LossScope::kPerResidual), so costs and derivatives equal
+// those of one block per pixel. The Jacobians are factored (J_b = U B_b,
+// dense_pair.h), which the evaluator uses for the normal equations. With a
+// frozen association the rows keep it (and Ceres gets no cost function).
 class DenseTerm : public ResidualTerm {
  public:
   // The association of every row at `parameters` (the live one).
@@ -64,17 +64,13 @@ class DenseTerm : public ResidualTerm {
                          DenseAssociation* association) const = 0;
 };
 
-template <typename PairAnalytic, typename Functor>
+template <typename PairAnalytic>
 class DensePairTerm final : public DenseTerm {
  public:
-  DensePairTerm(const DenseFrame* frame_i, const DenseFrame* frame_j,
-                std::vector<int> pixels, const DenseResidualOptions& options,
+  DensePairTerm(PairAnalytic pair, std::vector<int> pixels,
                 std::vector<DenseAssociation> frozen)
-      : frame_i_(frame_i),
-        frame_j_(frame_j),
-        pixels_(std::move(pixels)),
-        options_(options),
-        pair_(frame_i, frame_j, options),
+      : pixels_(std::move(pixels)),
+        pair_(std::move(pair)),
         frozen_(std::move(frozen)) {
     CHECK(frozen_.empty() || frozen_.size() == pixels_.size());
   }
@@ -117,7 +113,7 @@ class DensePairTerm final : public DenseTerm {
   }
   ceres::CostFunction* CreateCeresRowCostFunction(int row) const override {
     if (!frozen_.empty()) return nullptr;
-    return Functor::Create(frame_i_, frame_j_, pixels_[row], options_);
+    return pair_.CreateCostFunction(pixels_[row]);
   }
   void Associate(const double* const* parameters,
                  DenseAssociation* association) const override {
@@ -131,18 +127,21 @@ class DensePairTerm final : public DenseTerm {
     return frozen_.empty() ? nullptr : frozen_.data();
   }
 
-  const DenseFrame* const frame_i_;
-  const DenseFrame* const frame_j_;
   const std::vector<int> pixels_;  // pixel indices of frame j
-  const DenseResidualOptions options_;
   const PairAnalytic pair_;
   const std::vector<DenseAssociation> frozen_;  // empty: live
 };
 
-using DepthPairTerm =
-    DensePairTerm<PointToPlanePairAnalytic, PointToPlaneResidual>;
-using ColorPairTerm =
-    DensePairTerm<PhotometricPairAnalytic, PhotometricResidual>;
+using DepthPairTerm = DensePairTerm<PointToPlanePairAnalytic>;
+using ColorPairTerm = DensePairTerm<PhotometricPairAnalytic>;
+
+// A pixel of frame j the colour term uses: on a smooth surface, with
+// gradients (photometric_residual.h).
+bool IsColorPixel(const DenseFrame& frame_j, int pixel) {
+  return internal::OnSmoothSurface(frame_j, pixel) &&
+         std::isfinite(frame_j.gradient_u[pixel]) &&
+         std::isfinite(frame_j.gradient_v[pixel]);
+}
 
 bool Fail(std::string* error, const std::string& message) {
   if (error != nullptr) *error = message;
@@ -152,7 +151,7 @@ bool Fail(std::string* error, const std::string& message) {
 // ---------------------------------------------------------------------------
 constexpr char kMagic[8] = {'B', 'N', 'D', 'L', 'P', 'R', 'O', 'B'};
 constexpr char kEnd[4] = {'E', 'N', 'D', '.'};
-constexpr uint32_t kVersion = 2;
+constexpr uint32_t kVersion = 3;
 
 uint32_t LossCode(LossType type) { return static_cast<uint32_t>(type); }
 
@@ -241,6 +240,10 @@ Status BundleProblem::Validate() const {
                        std::to_string(p.frame_j) + " invalid for " +
                        std::to_string(n) + " poses");
     }
+    if (!(p.color_gain > 0.0 && std::isfinite(p.color_gain))) {
+      return DataError("dense pair " + std::to_string(k) + ": color_gain " +
+                       FormatDouble(p.color_gain, 6) + " must be > 0");
+    }
   }
   return Status::Ok();
 }
@@ -312,8 +315,7 @@ NllsProblem BundleProblem::BuildNllsProblem(
       if (!frame_j->HasValidDepth(pixel)) continue;
       if (depth && frame_j->HasValidNormal(pixel))
         depth_pixels[p].push_back(pixel);
-      if (color && std::isfinite(frame_j->gradient_u[pixel]) &&
-          std::isfinite(frame_j->gradient_v[pixel])) {
+      if (color && IsColorPixel(*frame_j, pixel)) {
         color_pixels[p].push_back(pixel);
       }
     }
@@ -344,25 +346,45 @@ NllsProblem BundleProblem::BuildNllsProblem(
     if (!depth_pixels[p].empty()) {
       std::vector<DenseAssociation> association =
           next_frozen(depth_pixels[p].size());
-      problem.AddResidualBlock(std::make_unique<DepthPairTerm>(
-                                   frame_i, frame_j, std::move(depth_pixels[p]),
-                                   dense, std::move(association)),
-                               {pair.frame_i, pair.frame_j}, depth_weight,
-                               terms_.depth_loss, LossScope::kPerResidual);
+      problem.AddResidualBlock(
+          std::make_unique<DepthPairTerm>(
+              PointToPlanePairAnalytic(frame_i, frame_j, dense),
+              std::move(depth_pixels[p]), std::move(association)),
+          {pair.frame_i, pair.frame_j}, depth_weight, terms_.depth_loss,
+          LossScope::kPerResidual);
     }
     if (!color_pixels[p].empty()) {
       std::vector<DenseAssociation> association =
           next_frozen(color_pixels[p].size());
-      problem.AddResidualBlock(std::make_unique<ColorPairTerm>(
-                                   frame_i, frame_j, std::move(color_pixels[p]),
-                                   dense, std::move(association)),
-                               {pair.frame_i, pair.frame_j}, color_weight,
-                               terms_.color_loss, LossScope::kPerResidual);
+      problem.AddResidualBlock(
+          std::make_unique<ColorPairTerm>(
+              PhotometricPairAnalytic(frame_i, frame_j, dense, pair.color_gain),
+              std::move(color_pixels[p]), std::move(association)),
+          {pair.frame_i, pair.frame_j}, color_weight, terms_.color_loss,
+          LossScope::kPerResidual);
     }
   }
   CHECK(frozen == nullptr || dense_block == frozen->size())
       << "frozen association of another problem";
   return problem;
+}
+
+void BundleProblem::EstimateColorGains() {
+  const int stride = std::max(1, terms_.dense_pixel_stride);
+  for (DensePair& pair : dense_pairs_) {
+    const DenseFrame& frame_i = dense_frames_[pair.frame_i];
+    const DenseFrame& frame_j = dense_frames_[pair.frame_j];
+    pair.color_gain = 1.0;
+    if (frame_i.gradient_u.empty() || frame_j.gradient_u.empty()) continue;
+    std::vector<int> pixels;
+    for (int pixel = 0; pixel < frame_j.NumPixels(); pixel += stride) {
+      if (IsColorPixel(frame_j, pixel)) pixels.push_back(pixel);
+    }
+    pair.color_gain =
+        EstimatePhotometricGain(frame_i, frame_j, poses_[pair.frame_i].data(),
+                                poses_[pair.frame_j].data(), pixels.data(),
+                                static_cast<int>(pixels.size()), terms_.dense);
+  }
 }
 
 BundleProblem::DenseAssociations BundleProblem::AssociateDense() const {
@@ -430,6 +452,7 @@ std::string BundleProblem::Serialize() const {
   w.F64(terms_.sparse_noise.lateral_sigma_at_1m);
   w.F64(terms_.sparse_noise.min_sigma);
   w.Le<uint8_t>(terms_.normalize_terms ? 1 : 0);
+  w.Le<uint8_t>(static_cast<uint8_t>(terms_.dense.photometric_signal));
   w.Le<uint64_t>(sparse_.size());
   for (const SparseCorrespondence& c : sparse_) {
     w.Le<int32_t>(c.frame_i);
@@ -466,6 +489,7 @@ std::string BundleProblem::Serialize() const {
   for (const DensePair& p : dense_pairs_) {
     w.Le<int32_t>(p.frame_i);
     w.Le<int32_t>(p.frame_j);
+    w.F64(p.color_gain);
   }
   w.Bytes(kEnd, 4);
   return w.Take();
@@ -483,7 +507,7 @@ StatusOr<BundleProblem> BundleProblem::Deserialize(const std::string& bytes,
   }
   uint32_t version = 0;
   BUNDLE_RETURN_IF_ERROR(r.Le("version", &version));
-  if (version != 1 && version != kVersion) {
+  if (version < 1 || version > kVersion) {
     return DataError(source + ": version " + std::to_string(version) +
                      " not supported (this build reads versions 1 to " +
                      std::to_string(kVersion) + ")");
@@ -535,6 +559,18 @@ StatusOr<BundleProblem> BundleProblem::Deserialize(const std::string& bytes,
         r.F64("sparse_noise min_sigma", &t.sparse_noise.min_sigma));
     BUNDLE_RETURN_IF_ERROR(r.Le("normalize_terms", &flag));
     t.normalize_terms = flag != 0;
+  }
+  // Before version 3 the colour term compared gradient magnitudes, without
+  // gain compensation.
+  t.dense.photometric_signal = PhotometricSignal::kGradientMagnitude;
+  if (version >= 3) {
+    uint8_t code = 0;
+    BUNDLE_RETURN_IF_ERROR(r.Le("dense photometric_signal", &code));
+    if (code > static_cast<uint8_t>(PhotometricSignal::kGradientMagnitude)) {
+      return r.Error("dense photometric_signal " + std::to_string(code) +
+                     " unknown");
+    }
+    t.dense.photometric_signal = static_cast<PhotometricSignal>(code);
   }
   uint64_t num_sparse = 0;
   BUNDLE_RETURN_IF_ERROR(r.Le("num_sparse", &num_sparse));
@@ -608,12 +644,17 @@ StatusOr<BundleProblem> BundleProblem::Deserialize(const std::string& bytes,
   }
   uint64_t num_pairs = 0;
   BUNDLE_RETURN_IF_ERROR(r.Le("num_dense_pairs", &num_pairs));
-  BUNDLE_RETURN_IF_ERROR(r.Count("dense pairs", num_pairs, 8));
+  BUNDLE_RETURN_IF_ERROR(
+      r.Count("dense pairs", num_pairs, version >= 3 ? 16 : 8));
   problem.dense_pairs_.resize(num_pairs);
   for (uint64_t k = 0; k < num_pairs; ++k) {
     const std::string what = "dense pair " + std::to_string(k);
-    BUNDLE_RETURN_IF_ERROR(r.Le(what, &problem.dense_pairs_[k].frame_i));
-    BUNDLE_RETURN_IF_ERROR(r.Le(what, &problem.dense_pairs_[k].frame_j));
+    DensePair& pair = problem.dense_pairs_[k];
+    BUNDLE_RETURN_IF_ERROR(r.Le(what, &pair.frame_i));
+    BUNDLE_RETURN_IF_ERROR(r.Le(what, &pair.frame_j));
+    if (version >= 3) {
+      BUNDLE_RETURN_IF_ERROR(r.F64(what + " color_gain", &pair.color_gain));
+    }
   }
   std::string end;
   BUNDLE_RETURN_IF_ERROR(r.Bytes("end marker", 4, &end));

@@ -17,14 +17,16 @@
 // doubles and floats as IEEE-754 bit patterns (so a round trip is
 // bit-exact):
 //   char[8]  magic "BNDLPROB"
-//   u32      version (= 2; version 1, without the v2 fields, is read too)
+//   u32      version (= 3; versions 1 and 2, without the later fields, are
+//            read too, their colour term as gradient magnitude without gain)
 //   u32      num_poses;  per pose: f64[7] qx qy qz qw tx ty tz, u8 constant
 //   terms:   f64 sparse_weight, depth_weight, colour_weight;
 //            3 x (u32 loss type 0 l2 1 huber 2 cauchy 3 tukey, f64 scale)
 //            for sparse, depth, colour; f64 dense max_distance,
 //            min_normal_dot, max_depth_difference; i32 dense_pixel_stride;
 //            v2: u8 sparse_noise_aware, f64 axial_sigma_at_1m,
-//            lateral_sigma_at_1m, min_sigma, u8 normalize_terms
+//            lateral_sigma_at_1m, min_sigma, u8 normalize_terms;
+//            v3: u8 photometric_signal (0 intensity, 1 gradient magnitude)
 //   u64      num_sparse;  per: i32 frame_i, i32 frame_j, f64[3] point_in_cam_i,
 //            f64[3] point_in_cam_j
 //   u32      num_dense_frames (0 or num_poses);  per frame: i32 width,
@@ -33,7 +35,8 @@
 //            (1 normals, 2 intensity, 4 gradient_u, 8 gradient_v);
 //            f32[w*h] depth; then the flagged channels in that order
 //            (normals as f32[3*w*h] x y z per pixel)
-//   u64      num_dense_pairs;  per: i32 frame_i, i32 frame_j
+//   u64      num_dense_pairs;  per: i32 frame_i, i32 frame_j; v3: f64
+//            color_gain
 //   char[4]  end marker "END."
 // A short file gives DataError naming the byte offset and the field.
 #ifndef SOLVERS_BUNDLE_PROBLEM_H_
@@ -70,6 +73,9 @@ struct SparseCorrespondence {
 struct DensePair {
   int frame_i = 0;
   int frame_j = 0;
+  // The photometric residual's scale of frame j's values in this pair, its
+  // exposure ratio to frame i (BundleProblem::EstimateColorGains).
+  double color_gain = 1.0;
 };
 
 struct BundleTermOptions {
@@ -79,7 +85,7 @@ struct BundleTermOptions {
   double depth_weight = 1.0;
   double color_weight = 0.1;
   // Robust loss of each term; scales in residual units (metres for sparse
-  // and depth, gradient magnitude for colour).
+  // and depth, dense.photometric_signal for colour).
   RobustLoss sparse_loss;
   RobustLoss depth_loss;
   RobustLoss color_loss;
@@ -130,6 +136,11 @@ class BundleProblem {
   const std::vector<DenseFrame>& dense_frames() const { return dense_frames_; }
   BundleTermOptions& terms() { return terms_; }
   const BundleTermOptions& terms() const { return terms_; }
+
+  // Sets every dense pair's color_gain to the exposure ratio of its
+  // colour pixels at the current poses (EstimatePhotometricGain with
+  // terms().dense); pairs without colour pixels get 1.
+  void EstimateColorGains();
 
   // Checks indices, dense frame count and sizes, term options. DataError /
   // InvalidArgument naming the entry.

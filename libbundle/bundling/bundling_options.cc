@@ -132,14 +132,16 @@ BundlingOptions::BundlingOptions() {
   // The refinement (issue 15): until the relative cost change is below
   // 1e-4; noise-aware keypoints and each term normalised by its row count,
   // weights 1 / sigma^2 of one row (keypoints in sigmas, point-to-plane
-  // 3.2 mm, gradient magnitude 0.01 at 80x60); a 2 cm association gate
-  // (the poses are within millimetres here; 0.15 m is verification's).
+  // 3.2 mm, intensity 0.032: the resampling error of an 80x60 cache, which
+  // dominates the sensor noise); a 2 cm association gate (the poses are
+  // within millimetres here; 0.15 m is verification's).
   refine.solver.function_tolerance = 1e-4;
   refine.terms.normalize_terms = true;
   refine.terms.sparse_noise_aware = true;
   refine.terms.sparse_weight = 1.0;
   refine.terms.depth_weight = 1e5;
-  refine.terms.color_weight = 1e4;
+  refine.terms.color_weight = 1e3;
+  refine.terms.dense.photometric_signal = PhotometricSignal::kIntensity;
   refine.terms.dense.max_distance = 0.02;
   icp.num_levels = 2;
   icp.iterations_per_level = {10, 10};

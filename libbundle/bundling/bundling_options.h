@@ -40,6 +40,10 @@ struct LevelOptions {
   double max_residual = 0.05;
   // Limit of those remove-and-resolve rounds.
   int max_outlier_rounds = 20;
+  // Before each solve with colour, estimate every dense pair's exposure
+  // ratio at the current poses (BundleProblem::EstimateColorGains); false:
+  // colours compared as recorded.
+  bool color_gain = true;
 
   // Message names the key under `prefix`, e.g.
   // "local.max_residual = 0; must be > 0".
@@ -84,6 +88,8 @@ struct RefineOptions {
   // Pixel stride of level k (the last entry repeats; empty:
   // terms.dense_pixel_stride), so finer levels can keep the residual count.
   std::vector<int> dense_level_strides;
+  // As LevelOptions::color_gain, before each dense level's solve.
+  bool color_gain = true;
 
   bool Validate(const std::string& prefix, std::string* error) const;
 };

@@ -38,8 +38,14 @@ bool SolveLevel(const LevelOptions& level, bool dense, int num_threads,
   }
   const bool scheduled = dense && (!level.depth_weight_schedule.empty() ||
                                    !level.color_weight_schedule.empty());
-  if (!scheduled) {
+  auto set_terms = [&] {
     problem->terms() = terms;
+    if (level.color_gain && terms.color_weight > 0.0) {
+      problem->EstimateColorGains();
+    }
+  };
+  if (!scheduled) {
+    set_terms();
     NllsProblem nlls = problem->BuildNllsProblem();
     solves->push_back(Solve(solver, &nlls));
     return solves->back().IsSolutionUsable();
@@ -55,7 +61,7 @@ bool SolveLevel(const LevelOptions& level, bool dense, int num_threads,
         at(level.depth_weight_schedule, level.terms.depth_weight);
     terms.color_weight =
         at(level.color_weight_schedule, level.terms.color_weight);
-    problem->terms() = terms;
+    set_terms();
     NllsProblem nlls = problem->BuildNllsProblem();
     solves->push_back(Solve(solver, &nlls));
     if (!solves->back().IsSolutionUsable()) return false;

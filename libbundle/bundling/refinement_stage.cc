@@ -244,12 +244,18 @@ LevelSummary RefinementStage::Run(
     }
     problem.terms() = refine.terms;
     problem.terms().dense_pixel_stride = level.stride;
-    // Gradients are per pixel of the level: the same image gradient is
-    // (width / first width) times smaller, its squared residual that
-    // factor squared.
-    const double scale =
-        static_cast<double>(level.width) / static_cast<double>(levels[0].width);
-    problem.terms().color_weight *= scale * scale;
+    // Gradient magnitudes are per pixel of the level: the same image
+    // gradient is (width / first width) times smaller, its squared residual
+    // that factor squared. Intensities keep their scale.
+    if (refine.terms.dense.photometric_signal ==
+        PhotometricSignal::kGradientMagnitude) {
+      const double scale = static_cast<double>(level.width) /
+                           static_cast<double>(levels[0].width);
+      problem.terms().color_weight *= scale * scale;
+    }
+    if (refine.color_gain && problem.terms().color_weight > 0.0) {
+      problem.EstimateColorGains();
+    }
     NllsProblem nlls = problem.BuildNllsProblem();
     summary.solves.push_back(Solve(solver, &nlls));
     if (!summary.solves.back().IsSolutionUsable()) break;

@@ -1,7 +1,8 @@
 # Regression tests (label `regression`): the whole pipeline against ground
 # truth, bounds in bounds.yaml.
 bundle_add_test(SOURCE reconstruct_regression_test.cc
-  DEPS Bundle::bundling Bundle::synth Bundle::eval Bundle::io
+  DEPS bundle_testing_bundling Bundle::bundling Bundle::synth Bundle::eval
+       Bundle::io
   LABELS regression TIMEOUT 900)
 target_compile_definitions(test_regression_reconstruct_regression_test
   PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
@@ -14,8 +15,6 @@ bundle_add_test(SOURCE compare_regression_test.cc
 add_dependencies(test_regression_compare_regression_test bundlekit)
 target_compile_definitions(test_regression_compare_regression_test
   PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-bundle_add_test(SOURCE sharded_regression_test.cc
-  DEPS bundle_testing_bundling Bundle::io LABELS regression TIMEOUT 900)
 bundle_add_test(SOURCE compare_tum_regression_test.cc
   DEPS Bundle::io Bundle::util bundle_testing nlohmann_json::nlohmann_json
   ARGS $<TARGET_FILE:bundlekit> LABELS regression TIMEOUT 900)

@@ -1,6 +1,7 @@
 // Regression tests of the whole pipeline (libbundle/bundling + TSDF) against
 // ground truth, with bounds in tests/regression/bounds.yaml (just above what
-// was measured). Each prints "measured vs bound".
+// was measured). Each prints "measured vs bound". The TUM sequence's
+// bundling is also checked against a sharded one (bit-identical).
 #include <iostream>
 #include <memory>
 #include <string>
@@ -16,6 +17,7 @@
 #include "libbundle/synth/synthetic_sequence.h"
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/util/timer.h"
+#include "tests/testing/bundling.h"
 #include "tests/testing/testing.h"
 
 #ifndef BUNDLE_SOURCE_DIR
@@ -163,6 +165,20 @@ TEST(ReconstructRegression, TumFr1Xyz300) {
         "tum_fr1_xyz_300.rpe_rotation_rmse_deg");
   Check("tum_fr1_xyz_300 invalid frames", result->num_invalid_frames,
         "tum_fr1_xyz_300.max_invalid_frames");
+
+  // The same bundling from three shards (through the shard format) is
+  // bit-identical: one TUM bundling serves both checks.
+  const int num_chunks = static_cast<int>(result->chunks.size());
+  ASSERT_GE(num_chunks, 3);
+  const StatusOr<BundlingResult> sharded =
+      testing::BundleFromShards(**reader, BundlingOptions(),
+                                {{0, num_chunks / 3},
+                                 {num_chunks / 3, 2 * num_chunks / 3},
+                                 {2 * num_chunks / 3, num_chunks}});
+  ASSERT_TRUE(sharded.ok()) << sharded.status().message();
+  testing::ExpectSameBundling(*result, *sharded);
+  std::cout << "tum_fr1_xyz_300: three shards equal the one-process run ("
+            << timer.ElapsedSeconds() << " s in all)\n";
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <memory>
 #include <random>
@@ -72,6 +73,59 @@ TEST(BundleProblem, FileRoundTripIsBitExact) {
   ASSERT_TRUE(problem.Linearize(1, &x));
   ASSERT_TRUE(read->Linearize(1, &y));
   EXPECT_EQ(x.cost, y.cost);
+}
+
+// A frame recorded with 30 % less exposure: the colour cost at the true
+// poses jumps; the estimated pair gains undo it (j's values scaled by the
+// ratio of i's to j's) and bring the cost back near the unchanged one.
+TEST(BundleProblem, ColorGainsUndoAnExposureChange) {
+  testing::SyntheticBundleOptions synth;
+  synth.num_poses = 4;
+  synth.points_per_pair = 6;
+  synth.dense = true;
+  synth.init_rotation_noise = 0.0;
+  synth.init_translation_noise = 0.0;
+  testing::SyntheticBundle bundle = testing::MakeSyntheticBundle(synth);
+  BundleTermOptions& terms = bundle.problem.terms();
+  terms.sparse_weight = 0.0;
+  terms.depth_weight = 0.0;
+  terms.color_weight = 1.0;
+  auto color_cost = [&] {
+    const NllsProblem problem = bundle.problem.BuildNllsProblem();
+    double cost = 0.0;
+    EXPECT_TRUE(NllsEvaluator(&problem, 1).Cost(&cost));
+    return cost;
+  };
+  bundle.problem.EstimateColorGains();
+  const double recorded = color_cost();
+  for (const DensePair& pair : bundle.problem.dense_pairs()) {
+    EXPECT_NEAR(pair.color_gain, 1.0, 0.02);
+  }
+  DenseFrame& darker = bundle.problem.dense_frames()[1];
+  for (float& v : darker.intensity) v *= 0.7f;
+  for (float& v : darker.gradient_u) v *= 0.7f;
+  for (float& v : darker.gradient_v) v *= 0.7f;
+  for (DensePair& pair : bundle.problem.dense_pairs()) pair.color_gain = 1.0;
+  const double uncompensated = color_cost();
+  bundle.problem.EstimateColorGains();
+  const double compensated = color_cost();
+  int pairs_with_frame_1 = 0;
+  for (const DensePair& pair : bundle.problem.dense_pairs()) {
+    if (pair.frame_j == 1) {
+      EXPECT_NEAR(pair.color_gain, 1.0 / 0.7, 0.04);
+      ++pairs_with_frame_1;
+    } else if (pair.frame_i == 1) {
+      EXPECT_NEAR(pair.color_gain, 0.7, 0.02);
+      ++pairs_with_frame_1;
+    }
+  }
+  EXPECT_GE(pairs_with_frame_1, 1);
+  std::printf(
+      "colour cost: recorded %.4g, 30%% darker frame %.4g, "
+      "with gains %.4g\n",
+      recorded, uncompensated, compensated);
+  EXPECT_GT(uncompensated, 3.0 * recorded);
+  EXPECT_LT(compensated, 1.5 * recorded);
 }
 
 // Normalised terms: the cost is each term's weighted mean, so repeating
@@ -235,6 +289,7 @@ NllsProblem BuildPerPixelProblem(const BundleProblem& bundle,
   for (const DensePair& pair : bundle.dense_pairs()) {
     const DenseFrame* frame_i = &bundle.dense_frames()[pair.frame_i];
     const DenseFrame* frame_j = &bundle.dense_frames()[pair.frame_j];
+    std::vector<int> color_pixels;
     for (int pixel = 0; pixel < frame_j->NumPixels();
          pixel += terms.dense_pixel_stride) {
       if (!frame_j->HasValidDepth(pixel)) continue;
@@ -246,14 +301,18 @@ NllsProblem BuildPerPixelProblem(const BundleProblem& bundle,
             {pair.frame_i, pair.frame_j}, terms.depth_weight, terms.depth_loss);
       }
       if (terms.color_weight > 0.0 &&
+          internal::OnSmoothSurface(*frame_j, pixel) &&
           std::isfinite(frame_j->gradient_u[pixel]) &&
           std::isfinite(frame_j->gradient_v[pixel])) {
-        problem.AddResidualBlock(
-            std::make_unique<PerPixelTerm<PhotometricResidualAnalytic>>(
-                PhotometricResidualAnalytic(frame_i, frame_j, pixel,
-                                            terms.dense)),
-            {pair.frame_i, pair.frame_j}, terms.color_weight, terms.color_loss);
+        color_pixels.push_back(pixel);
       }
+    }
+    for (const int pixel : color_pixels) {
+      problem.AddResidualBlock(
+          std::make_unique<PerPixelTerm<PhotometricResidualAnalytic>>(
+              PhotometricResidualAnalytic(frame_i, frame_j, pixel, terms.dense,
+                                          pair.color_gain)),
+          {pair.frame_i, pair.frame_j}, terms.color_weight, terms.color_loss);
     }
   }
   return problem;
@@ -322,6 +381,7 @@ TEST(BundleProblem, DensePairBlocksEqualOneBlockPerPixel) {
       terms.sparse_loss = loss;
       terms.color_weight = 0.3;
       terms.dense_pixel_stride = stride;
+      bundle.problem.EstimateColorGains();
       const NllsProblem pairs = bundle.problem.BuildNllsProblem();
       std::vector<std::array<double, 7>> pixel_poses;
       const NllsProblem pixels =
@@ -480,7 +540,7 @@ TEST(BundleProblem, FrozenAssociationIsTheLiveCostWhereFrozenAndSmooth) {
       frozen_evaluator.Linearize(&cost, &gradient, nullptr, false, nullptr));
   const std::vector<double> state = frozen_evaluator.GetState();
   for (int k = 0; k < gradient.size(); ++k) {
-    const double h = 1e-4;
+    const double h = 3e-5;
     Eigen::VectorXd delta = Eigen::VectorXd::Zero(gradient.size());
     double plus = 0;
     double minus = 0;

@@ -12,7 +12,8 @@ namespace bundle {
 namespace {
 
 // What the refinement starts from: chunks, global solve and propagated
-// poses of a noisy synthetic sweep, and every frame's dense cache.
+// poses of a noisy synthetic sweep, and every frame's dense cache as the
+// bundler hands it over (the chunks' caches, moved to the colour time).
 struct RefinementInput {
   std::vector<ChunkResult> chunks;
   GlobalResult global;
@@ -31,9 +32,12 @@ RefinementInput MakeInput(const SequenceReader& reader,
   in.global = std::move(*global);
   std::vector<FrameResult> frames(reader.NumFrames());
   in.poses = PropagatePoses(in.chunks, in.global, &frames);
-  const std::vector<StageFrame> stage_frames =
-      FrameStage(reader, options).RunRange(0, reader.NumFrames(), 2);
-  for (const StageFrame& f : stage_frames) in.dense.push_back(f.frame.dense);
+  in.dense.resize(reader.NumFrames());
+  for (const ChunkResult& chunk : in.chunks) {
+    for (size_t k = 0; k < chunk.dense.size(); ++k) {
+      in.dense[chunk.first_frame + chunk.first_owned + k] = chunk.dense[k];
+    }
+  }
   return in;
 }
 
@@ -76,9 +80,9 @@ TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
 
 // The refinement's default terms (noise-aware keypoints, each term
 // normalised by its row count, colour on, a 2 cm association gate) keep the
-// accuracy of the propagated poses on the 21-frame noisy sweep, where the
-// earlier per-row metre weights without colour lost it (measured: 0.236 mm
-// propagated -> 0.286 mm refined; the old terms 0.84 mm).
+// accuracy of the propagated poses on the 21-frame noisy sweep and beat the
+// earlier per-row metre weights without colour (measured: 0.236 mm
+// propagated -> 0.160 mm refined; the old terms 0.227 mm).
 TEST(RefinementStage, NoiseAwareNormalisedTermsKeepTheAccuracy) {
   const std::unique_ptr<SyntheticSequence> sequence =
       testing::SmallSyntheticSequence(21, /*noise=*/true);
@@ -106,6 +110,60 @@ TEST(RefinementStage, NoiseAwareNormalisedTermsKeepTheAccuracy) {
               1e3 * before, 1e3 * after, 1e3 * after_old);
   EXPECT_LT(after, before + 0.0002) << before << " -> " << after;
   EXPECT_LT(after, after_old);
+}
+
+// On exact data (no sensor noise; depth 6 ms late, compensated) the
+// refinement started at the ground truth stays there: the optimum of its
+// energy is unbiased. BundleFusion's gradient-magnitude colour signal is
+// not: it scales with the viewing distance (pixels per metre of surface),
+// so alone it pulls the poses away, where the intensity stays close
+// (measured at 320x240, 30 frames: all default terms 0.118 mm; colour alone
+// 0.39 mm intensity, 0.66 mm gradient magnitude; before the colour term
+// compared intensities, skipped depth edges and compensated gain, the
+// default terms moved the truth by 0.8 mm at 640x480).
+TEST(RefinementStage, StartedAtTheTruthOnExactDataStaysThere) {
+  SyntheticSequenceOptions synth;
+  synth.num_frames = 30;
+  synth.camera = synth.camera.Scaled(320, 240);
+  synth.sensor = SensorOptions::None();
+  synth.trajectory.preset = TrajectoryPreset::kSweep;
+  synth.max_speed_m_s = 0.5;
+  synth.max_rate_deg_s = 60.0;
+  StatusOr<std::unique_ptr<SyntheticSequence>> sequence =
+      SyntheticSequence::Create(synth);
+  ASSERT_TRUE(sequence.ok()) << sequence.status().message();
+  const SequenceReader& reader = **sequence;
+  const BundlingOptions options;
+  const RefinementInput in = MakeInput(reader, options);
+  std::vector<std::optional<Pose3d>> truth(reader.NumFrames());
+  for (int f = 0; f < reader.NumFrames(); ++f) {
+    truth[f] = reader.Frame(f).world_from_cam_gt;
+  }
+  // ATE RMSE after refining from the truth with `terms`.
+  auto refined = [&](const BundleTermOptions& terms) {
+    BundlingOptions o = options;
+    o.refine.terms = terms;
+    RefinementInput run = in;
+    run.poses = truth;
+    const LevelSummary summary = RefinementStage(o, 2).Run(
+        run.chunks, run.global, &run.dense, &run.poses);
+    EXPECT_TRUE(summary.applied) << summary.message;
+    return Rmse(reader, run.poses);
+  };
+  const double all_terms = refined(options.refine.terms);
+  BundleTermOptions color = options.refine.terms;
+  color.sparse_weight = 1e-9;  // keeps every frame in the problem
+  color.depth_weight = 0.0;
+  const double intensity = refined(color);
+  color.dense.photometric_signal = PhotometricSignal::kGradientMagnitude;
+  color.color_weight *= 0.1;  // gradient magnitudes are smaller
+  const double gradient_magnitude = refined(color);
+  std::printf(
+      "from the truth: default terms %.3f mm; colour alone: "
+      "intensity %.3f mm, gradient magnitude %.3f mm\n",
+      1e3 * all_terms, 1e3 * intensity, 1e3 * gradient_magnitude);
+  EXPECT_LT(all_terms, 0.0002);
+  EXPECT_LT(intensity, 0.8 * gradient_magnitude);
 }
 
 // Coarse to fine: one solve per level, the finer caches re-read from the
