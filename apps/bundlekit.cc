@@ -42,6 +42,7 @@ int main(int argc, char** argv) {
   bundle::AddTrackCommand(&app, &exit_code);
   bundle::AddSolveCommand(&app, &exit_code);
   bundle::AddCompareCommand(&app, &exit_code);
+  bundle::AddConfigCommand(&app, &exit_code);
 
   if (argc < 2) {
     std::cerr << app.help();

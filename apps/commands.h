@@ -25,6 +25,7 @@ void AddTrackCommand(CLI::App* app, int* exit_code);
 void AddMatchCommand(CLI::App* app, int* exit_code);
 void AddSolveCommand(CLI::App* app, int* exit_code);
 void AddCompareCommand(CLI::App* app, int* exit_code);
+void AddConfigCommand(CLI::App* app, int* exit_code);
 
 // Adds `--threads` to a command: 0 (all) or 1..MaxNumThreads()
 // (parallel_for.h); anything else is a usage error (exit 2) naming --threads.

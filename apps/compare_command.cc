@@ -140,21 +140,10 @@ std::string LossName(const SolverOptions& o) {
 // The pipeline options for a SEQUENCE or the synthetic scene, checked before
 // any work.
 Status LoadPipeline(const CompareArgs& args, PipelineOptions* options) {
-  Config config;
-  if (!args.pipeline_config.empty()) {
-    BUNDLE_RETURN_IF_ERROR(config.AddFile(args.pipeline_config));
-  } else {
-    BUNDLE_RETURN_IF_ERROR(config.AddEmbedded("default.yaml"));
-  }
-  BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.sets));
-  BUNDLE_RETURN_IF_ERROR(ReadPipelineOptions(&config, options));
-  // tracking: is `bundlekit track`'s section; checked here too (as
-  // reconstruct does) so that one config file serves every command.
-  TrackerOptions tracking;
-  BUNDLE_RETURN_IF_ERROR(ReadTrackingConfig(&config, &tracking));
-  BUNDLE_RETURN_IF_ERROR(config.CheckAllConsumed());
-  tracking.tsdf = options->tsdf;
-  BUNDLE_RETURN_IF_ERROR(ValidateOptions(tracking));
+  StatusOr<CommandConfig> config =
+      LoadCommandConfig(args.pipeline_config, args.sets);
+  if (!config.ok()) return config.status();
+  *options = config->pipeline;
   options->bundling.num_threads = args.threads;
   options->synth.num_threads = args.threads;
   if (args.frames > 0 && args.input == "synthetic") {

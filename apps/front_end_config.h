@@ -1,6 +1,7 @@
 // Config -> FrontEndOptions: the front end's sections of configs/default.yaml
-// (frames:, features:, matching:, filters:). Keys map one-to-one to the
-// options fields (STYLE.md), e.g. filters.kabsch_max_residual <->
+// (frames:, features:, matching:, filters:), read through their field lists
+// (apps/option_fields.h). Keys map one-to-one to the options fields
+// (STYLE.md), e.g. filters.kabsch_max_residual <->
 // FilterOptions::kabsch_max_residual, frames.depth.min_depth <->
 // FrameOptions::depth.min_depth. Absent keys keep the in-class defaults
 // (BundleFusion's values). frames.num_threads is not a config key: the

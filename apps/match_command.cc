@@ -119,17 +119,14 @@ StatusOr<std::vector<FramePair>> ParsePairs(const std::string& spec,
   return pairs;
 }
 
-// Front-end options: in-class defaults, then --config, then --set. The
-// whole config is read and checked as reconstruct and track do (unknown keys
-// and bad values anywhere are errors, exit 2); match uses the front end.
+// Front-end options: LoadCommandConfig (default.yaml, --config, --set), the
+// whole config read and checked as every command does (unknown keys and bad
+// values anywhere are errors, exit 2); match uses the front end.
 Status LoadOptions(const MatchArgs& args, FrontEndOptions* options) {
-  Config config;
-  if (!args.config.empty()) BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
-  BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.overrides));
-  PipelineOptions pipeline;
-  pipeline.bundling.front_end = *options;
-  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, &pipeline, nullptr));
-  *options = pipeline.bundling.front_end;
+  StatusOr<CommandConfig> config =
+      LoadCommandConfig(args.config, args.overrides);
+  if (!config.ok()) return config.status();
+  *options = config->pipeline.bundling.front_end;
   options->frames.num_threads = 1;  // frames are processed in parallel
   return ValidateOptions(*options);
 }

@@ -1,12 +1,14 @@
-// Config -> options of `bundlekit reconstruct`: one Get per field, keys named
-// as the fields (STYLE.md). Sections: frames, features, matching, filters
-// (the front end), bundling, local, global, refine (the bundler; each level
-// has a solver: subsection taking every SetSolverOption key), tsdf, mesh, and
-// synth (the built-in scene used when no sequence is given).
+// Config -> options of the bundlekit commands. The keys, their fields and
+// docs are listed once, in apps/option_fields.h. Sections: frames,
+// features, matching, filters (the front end), bundling, local, global,
+// refine (the bundler; each level has a solver: subsection), tsdf, mesh,
+// tracking (`bundlekit track`) and synth (the built-in scene used when no
+// sequence is given).
 #ifndef APPS_PIPELINE_CONFIG_H_
 #define APPS_PIPELINE_CONFIG_H_
 
 #include <string>
+#include <vector>
 
 #include "libbundle/bundling/bundling_options.h"
 #include "libbundle/io/config.h"
@@ -33,24 +35,48 @@ struct PipelineOptions {
   bool Validate(std::string* error) const;
 };
 
-// Reads every section into *options (absent keys keep their defaults). Type
-// errors name key and origin; unknown keys are left for CheckAllConsumed.
-// The front-end sections go through apps/front_end_config.h.
-Status ReadPipelineOptions(Config* config, PipelineOptions* options);
-
 // The whole config a bundlekit command is given, read and checked the same
-// way by every command (reconstruct, track, match): every section above and
-// tracking: (apps/tracking_config.h) into *pipeline and *tracking (nullptr:
-// read, checked and dropped), then CheckAllConsumed (unknown keys) and both
+// way by every command (reconstruct, track, match, compare): every section
+// of apps/option_fields.h into *pipeline and *tracking (nullptr: read,
+// checked and dropped), then CheckAllConsumed (unknown keys) and both
 // Validate()s (tracking.tsdf = pipeline->tsdf). InvalidArgument naming the
-// key and its origin.
+// key, the bad value, the allowed values and its origin.
 Status ReadWholeConfig(Config* config, PipelineOptions* pipeline,
                        TrackerOptions* tracking);
 
-// Reads every SetSolverOption key present under `section`.solver (e.g.
+// Reads every solver key present under `section`.solver (e.g.
 // "global.solver.type"; the root section reads "solver.type"). Bad values
 // give InvalidArgument naming the key, the allowed values and the origin.
 Status ReadSolverSection(const ConfigSection& section, SolverOptions* solver);
+
+// A command's config: configs/default.yaml as embedded at build time, then
+// the file `config_path` (when not empty) layered on top, then `overrides`
+// ("key=value", --set), read by ReadWholeConfig.
+struct CommandConfig {
+  PipelineOptions pipeline;
+  TrackerOptions tracking;
+  // Every key with its effective value (OptionsYaml), before the command's
+  // own flags (--threads, ...) are applied.
+  std::string effective_yaml;
+};
+StatusOr<CommandConfig> LoadCommandConfig(
+    const std::string& config_path, const std::vector<std::string>& overrides);
+
+// Every key of `pipeline` and `tracking` as commented YAML, in
+// default.yaml's order: the effective config of a run (`bundlekit config
+// --dump`, report.json) or, for default-constructed options, the text of
+// configs/default.yaml (DefaultConfigYaml).
+std::string OptionsYaml(const PipelineOptions& pipeline,
+                        const TrackerOptions& tracking);
+// configs/default.yaml as the options' defaults generate it.
+std::string DefaultConfigYaml();
+
+// `bundlekit config --explain KEY`: the key's value in these options, what
+// it must be and its doc; for a section, every key under it. NotFound for
+// a key that is neither.
+StatusOr<std::string> ExplainKey(const std::string& key,
+                                 const PipelineOptions& pipeline,
+                                 const TrackerOptions& tracking);
 
 }  // namespace bundle
 

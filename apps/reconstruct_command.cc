@@ -83,24 +83,14 @@ Json ErrorStatsJson(const ErrorStats& e) {
           {"max", e.max}};
 }
 
-// Options from the config layers and --set, checked before any work;
-// *config_yaml is the effective config (Config::ToYaml).
+// Options from LoadCommandConfig (default.yaml, --config, --set), checked
+// before any work; *config_yaml is the effective config (every key).
 Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options,
                    std::string* config_yaml) {
-  Config config;
-  if (!args.config.empty()) {
-    BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
-  } else {
-    const Status embedded = config.AddEmbedded("default.yaml");
-    if (!embedded.ok() && embedded.code() != StatusCode::kNotFound) {
-      return embedded;
-    }
-  }
-  BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(args.sets));
-  // tracking: is `bundlekit track`'s section; read and checked here too so
-  // that one config file serves both commands.
-  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, options, nullptr));
-  *config_yaml = config.ToYaml();
+  StatusOr<CommandConfig> config = LoadCommandConfig(args.config, args.sets);
+  if (!config.ok()) return config.status();
+  *options = config->pipeline;
+  *config_yaml = config->effective_yaml;
   options->bundling.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->mesh.num_threads = args.threads;
@@ -462,6 +452,8 @@ Status RunReconstruct(const ReconstructArgs& args) {
   }
   report["invalid"] = invalid;
   report["fusion"] = fusion;
+  // Every key of the run's effective config (`bundlekit config --dump`).
+  report["config"] = config_yaml;
   BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
       "during evaluation; trajectory.txt and mesh.ply are complete; the "
       "reports were not written"));

@@ -2,15 +2,14 @@
 // `bundlekit compare`, and what both write about a solve.
 //
 // A solver config holds
-//   solver.<key>            every SetSolverOption key
-//   (solvers/solver_options.h) compare.name            label in tables and
-//   plots (default: the file stem) compare.cost_tolerance  the largest relative
-//   gap
-//                           (final_cost - reference_cost) / reference_cost
-//                           to the CHOLMOD reference (compare's reference
-//                           solve with the same loss) this config is expected
-//                           to close on a converging problem; the regression
-//                           suite asserts it
+// - solver.<key>: every key of SolverOptions' field list
+//   (apps/option_fields.h; `bundlekit config --explain local.solver`
+//   lists them);
+// - compare.name: label in tables and plots (default: the file stem);
+// - compare.cost_tolerance: the largest relative gap
+//   (final_cost - reference_cost) / reference_cost to the CHOLMOD reference
+//   (compare's reference solve with the same loss) this config is expected
+//   to close on a converging problem; the regression suite asserts it;
 // and nothing else: an unknown key stops with its name (Config's
 // CheckAllConsumed), a bad value with the key and the allowed values.
 #ifndef APPS_SOLVER_CONFIG_H_

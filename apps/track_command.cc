@@ -98,20 +98,11 @@ StatusOr<std::vector<std::string>> Assignments(const TrackArgs& args) {
 // any work. Every section of the file is read (the front end and bundler
 // ones too) so that a config shared with reconstruct is checked whole.
 Status LoadOptions(const TrackArgs& args, TrackerOptions* options) {
-  Config config;
-  if (!args.config.empty()) {
-    BUNDLE_RETURN_IF_ERROR(config.AddFile(args.config));
-  } else {
-    const Status embedded = config.AddEmbedded("default.yaml");
-    if (!embedded.ok() && embedded.code() != StatusCode::kNotFound) {
-      return embedded;
-    }
-  }
   StatusOr<std::vector<std::string>> sets = Assignments(args);
   if (!sets.ok()) return sets.status();
-  BUNDLE_RETURN_IF_ERROR(config.ApplyOverrides(*sets));
-  PipelineOptions pipeline;
-  BUNDLE_RETURN_IF_ERROR(ReadWholeConfig(&config, &pipeline, options));
+  StatusOr<CommandConfig> config = LoadCommandConfig(args.config, *sets);
+  if (!config.ok()) return config.status();
+  *options = config->tracking;
   options->icp.num_threads = args.threads;
   options->tsdf.num_threads = args.threads;
   options->raycast.num_threads = args.threads;

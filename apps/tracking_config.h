@@ -6,9 +6,10 @@
 //   tracking.icp.metric           <-> TrackerOptions::icp.metric (IcpOptions)
 //   tracking.depth.min_depth      <-> TrackerOptions::depth.min_depth
 //   tracking.raycast.min_weight   <-> TrackerOptions::raycast.min_weight
-// The tracker's TSDF is the tsdf: section (ReadPipelineOptions reads it); the
+// The tracker's TSDF is the tsdf: section (ReadWholeConfig reads it); the
 // thread counts are not config keys (the command's --threads sets them).
-// Absent keys keep the in-class defaults.
+// Absent keys keep the in-class defaults. The keys are the field lists of
+// apps/option_fields.h.
 #ifndef APPS_TRACKING_CONFIG_H_
 #define APPS_TRACKING_CONFIG_H_
 

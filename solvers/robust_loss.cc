@@ -7,28 +7,11 @@
 namespace bundle {
 
 const char* LossTypeName(LossType type) {
-  switch (type) {
-    case LossType::kL2:
-      return "l2";
-    case LossType::kHuber:
-      return "huber";
-    case LossType::kCauchy:
-      return "cauchy";
-    case LossType::kTukey:
-      return "tukey";
-  }
-  return "unknown";
+  return EnumToName(kLossTypeNames, type);
 }
 
 bool ParseLossType(const std::string& name, LossType* type) {
-  for (LossType t :
-       {LossType::kL2, LossType::kHuber, LossType::kCauchy, LossType::kTukey}) {
-    if (name == LossTypeName(t)) {
-      *type = t;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kLossTypeNames, name, type);
 }
 
 void RobustLoss::Evaluate(double s, double rho[3]) const {

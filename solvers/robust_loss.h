@@ -15,10 +15,17 @@
 #include <string>
 
 #include <ceres/loss_function.h>
+#include "libbundle/util/enum_names.h"
 
 namespace bundle {
 
 enum class LossType { kL2, kHuber, kCauchy, kTukey };
+
+inline constexpr EnumName<LossType> kLossTypeNames[] = {
+    {LossType::kL2, "l2"},
+    {LossType::kHuber, "huber"},
+    {LossType::kCauchy, "cauchy"},
+    {LossType::kTukey, "tukey"}};
 
 // "l2", "huber", "cauchy", "tukey".
 const char* LossTypeName(LossType type);

@@ -1,101 +1,45 @@
 #include "solvers/solver_options.h"
 
 #include <cmath>
-#include <functional>
-#include <map>
 
 #include "libbundle/util/string_util.h"
 
 namespace bundle {
 
 const char* SolverTypeName(SolverType type) {
-  switch (type) {
-    case SolverType::kGaussNewton:
-      return "gauss_newton";
-    case SolverType::kLevenbergMarquardt:
-      return "levenberg_marquardt";
-    case SolverType::kLbfgs:
-      return "lbfgs";
-    case SolverType::kCeres:
-      return "ceres";
-    case SolverType::kGradientDescent:
-      return "gradient_descent";
-    case SolverType::kNewton:
-      return "newton";
-    case SolverType::kBfgs:
-      return "bfgs";
-  }
-  return "unknown";
+  return EnumToName(kSolverTypeNames, type);
 }
 
 const char* LmScalingName(LmScaling scaling) {
-  switch (scaling) {
-    case LmScaling::kMarquardt:
-      return "marquardt";
-    case LmScaling::kMinpack:
-      return "minpack";
-    case LmScaling::kIdentity:
-      return "identity";
-    case LmScaling::kJacobi:
-      return "jacobi";
-  }
-  return "unknown";
+  return EnumToName(kLmScalingNames, scaling);
 }
 
 const char* LmDampingUpdateName(LmDampingUpdate update) {
-  switch (update) {
-    case LmDampingUpdate::kNielsen:
-      return "nielsen";
-    case LmDampingUpdate::kMarquardt:
-      return "marquardt";
-    case LmDampingUpdate::kDelayedGratification:
-      return "delayed_gratification";
-  }
-  return "unknown";
+  return EnumToName(kLmDampingUpdateNames, update);
 }
 
 const char* TrustRegionName(TrustRegion region) {
-  return region == TrustRegion::kDogleg ? "dogleg" : "levenberg_marquardt";
+  return EnumToName(kTrustRegionNames, region);
 }
 
 const char* LineSearchTypeName(LineSearchType type) {
-  return type == LineSearchType::kWolfe ? "wolfe" : "armijo";
+  return EnumToName(kLineSearchTypeNames, type);
 }
 
 const char* RobustStrategyName(RobustStrategy strategy) {
-  return strategy == RobustStrategy::kLifting ? "lifting" : "irls";
+  return EnumToName(kRobustStrategyNames, strategy);
 }
 
 const char* LinearSolverTypeName(LinearSolverType type) {
-  switch (type) {
-    case LinearSolverType::kPcg:
-      return "pcg";
-    case LinearSolverType::kCholmod:
-      return "cholmod";
-    case LinearSolverType::kDense:
-      return "dense";
-  }
-  return "unknown";
+  return EnumToName(kLinearSolverTypeNames, type);
 }
 
 const char* CeresMinimizerName(CeresMinimizer type) {
-  return type == CeresMinimizer::kDogleg ? "dogleg" : "lm";
+  return EnumToName(kCeresMinimizerNames, type);
 }
 
 const char* CeresLinearSolverName(CeresLinearSolver type) {
-  switch (type) {
-    case CeresLinearSolver::kSparseNormalCholesky:
-      return "sparse_normal_cholesky";
-    case CeresLinearSolver::kDenseSchur:
-      return "dense_schur";
-    case CeresLinearSolver::kIterativeSchur:
-      return "iterative_schur";
-    case CeresLinearSolver::kCgnr:
-      return "cgnr";
-    case CeresLinearSolver::kDenseQr:
-      return "dense_qr";
-  }
-  return "unknown";
+  return EnumToName(kCeresLinearSolverNames, type);
 }
 
 std::string SolverOptions::Name() const {
@@ -268,214 +212,6 @@ bool SolverOptions::Validate(std::string* error) const {
                            "use ceres_minimizer = lm for an iterative one");
   }
   return true;
-}
-
-namespace {
-
-template <typename Enum>
-Status ParseEnum(const std::string& key, const std::string& value,
-                 std::initializer_list<Enum> values,
-                 const std::function<const char*(Enum)>& name, Enum* out) {
-  std::string allowed;
-  for (Enum e : values) {
-    if (value == name(e)) {
-      *out = e;
-      return Status::Ok();
-    }
-    allowed += (allowed.empty() ? "" : " | ") + std::string(name(e));
-  }
-  return InvalidArgument("solver." + key + " = '" + value +
-                         "'; allowed values: " + allowed);
-}
-
-Status ParseIntValue(const std::string& key, const std::string& value,
-                     int* out) {
-  long long parsed = 0;
-  if (!ParseInt(value, &parsed)) {
-    return InvalidArgument("solver." + key + " = '" + value +
-                           "'; must be an integer");
-  }
-  *out = static_cast<int>(parsed);
-  return Status::Ok();
-}
-
-Status ParseDoubleValue(const std::string& key, const std::string& value,
-                        double* out) {
-  if (!ParseDouble(value, out)) {
-    return InvalidArgument("solver." + key + " = '" + value +
-                           "'; must be a number");
-  }
-  return Status::Ok();
-}
-
-Status ParseBoolValue(const std::string& key, const std::string& value,
-                      bool* out) {
-  if (value == "true" || value == "1") {
-    *out = true;
-  } else if (value == "false" || value == "0") {
-    *out = false;
-  } else {
-    return InvalidArgument("solver." + key + " = '" + value +
-                           "'; allowed values: true | false");
-  }
-  return Status::Ok();
-}
-
-using Setter = std::function<Status(const std::string&, const std::string&,
-                                    SolverOptions*)>;
-
-const std::map<std::string, Setter>& Setters() {
-  static const auto* setters = new std::map<std::string, Setter>{
-      {"type",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<SolverType>(
-             k, v,
-             {SolverType::kGaussNewton, SolverType::kLevenbergMarquardt,
-              SolverType::kLbfgs, SolverType::kCeres,
-              SolverType::kGradientDescent, SolverType::kNewton,
-              SolverType::kBfgs},
-             SolverTypeName, &o->type);
-       }},
-      {"linear",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<LinearSolverType>(
-             k, v,
-             {LinearSolverType::kPcg, LinearSolverType::kCholmod,
-              LinearSolverType::kDense},
-             LinearSolverTypeName, &o->linear);
-       }},
-      {"lm_scaling",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<LmScaling>(
-             k, v,
-             {LmScaling::kMarquardt, LmScaling::kMinpack, LmScaling::kIdentity,
-              LmScaling::kJacobi},
-             LmScalingName, &o->lm_scaling);
-       }},
-      {"lm_damping_update",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<LmDampingUpdate>(
-             k, v,
-             {LmDampingUpdate::kNielsen, LmDampingUpdate::kMarquardt,
-              LmDampingUpdate::kDelayedGratification},
-             LmDampingUpdateName, &o->lm_damping_update);
-       }},
-      {"trust_region",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<TrustRegion>(
-             k, v, {TrustRegion::kLevenbergMarquardt, TrustRegion::kDogleg},
-             TrustRegionName, &o->trust_region);
-       }},
-      {"line_search",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<LineSearchType>(
-             k, v, {LineSearchType::kArmijo, LineSearchType::kWolfe},
-             LineSearchTypeName, &o->line_search);
-       }},
-      {"robust",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<RobustStrategy>(
-             k, v, {RobustStrategy::kIrls, RobustStrategy::kLifting},
-             RobustStrategyName, &o->robust);
-       }},
-      {"lm_geodesic_acceleration",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseBoolValue(k, v, &o->lm_geodesic_acceleration);
-       }},
-      {"ceres_minimizer",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<CeresMinimizer>(
-             k, v,
-             {CeresMinimizer::kLevenbergMarquardt, CeresMinimizer::kDogleg},
-             CeresMinimizerName, &o->ceres_minimizer);
-       }},
-      {"ceres_linear_solver",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseEnum<CeresLinearSolver>(
-             k, v,
-             {CeresLinearSolver::kSparseNormalCholesky,
-              CeresLinearSolver::kDenseSchur,
-              CeresLinearSolver::kIterativeSchur, CeresLinearSolver::kCgnr,
-              CeresLinearSolver::kDenseQr},
-             CeresLinearSolverName, &o->ceres_linear_solver);
-       }},
-      {"loss",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         if (v == "problem") {
-           o->override_loss = false;
-           return Status::Ok();
-         }
-         if (!ParseLossType(v, &o->loss.type)) {
-           return InvalidArgument(
-               "solver.loss = '" + v +
-               "'; allowed values: problem | l2 | huber | cauchy | tukey");
-         }
-         o->override_loss = true;
-         return Status::Ok();
-       }},
-      {"loss_scale",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseDoubleValue(k, v, &o->loss.scale);
-       }},
-      {"pcg_matrix_free",
-       [](const std::string& k, const std::string& v, SolverOptions* o) {
-         return ParseBoolValue(k, v, &o->pcg_matrix_free);
-       }},
-#define BUNDLE_INT_OPTION(name)                                           \
-  {                                                                       \
-#name, [](const std::string& k, const std::string& v,                 \
-              SolverOptions* o) { return ParseIntValue(k, v, &o->name); } \
-  }
-#define BUNDLE_DOUBLE_OPTION(name)                                           \
-  {                                                                          \
-#name, [](const std::string& k, const std::string& v,                    \
-              SolverOptions* o) { return ParseDoubleValue(k, v, &o->name); } \
-  }
-      BUNDLE_INT_OPTION(max_iterations),
-      BUNDLE_DOUBLE_OPTION(function_tolerance),
-      BUNDLE_DOUBLE_OPTION(gradient_tolerance),
-      BUNDLE_DOUBLE_OPTION(parameter_tolerance),
-      BUNDLE_INT_OPTION(pcg_max_iterations),
-      BUNDLE_DOUBLE_OPTION(pcg_relative_tolerance),
-      BUNDLE_DOUBLE_OPTION(lm_initial_lambda),
-      BUNDLE_DOUBLE_OPTION(lm_min_diagonal),
-      BUNDLE_DOUBLE_OPTION(lm_max_diagonal),
-      BUNDLE_DOUBLE_OPTION(lm_min_relative_decrease),
-      BUNDLE_DOUBLE_OPTION(lm_geodesic_max_ratio),
-      BUNDLE_DOUBLE_OPTION(lm_geodesic_step),
-      BUNDLE_DOUBLE_OPTION(trust_region_initial_radius),
-      BUNDLE_DOUBLE_OPTION(line_search_sufficient_decrease),
-      BUNDLE_DOUBLE_OPTION(line_search_curvature),
-      BUNDLE_INT_OPTION(line_search_max_steps),
-      BUNDLE_INT_OPTION(lbfgs_memory),
-      BUNDLE_DOUBLE_OPTION(lbfgs_armijo),
-      BUNDLE_INT_OPTION(lbfgs_max_line_search_steps),
-      BUNDLE_INT_OPTION(num_threads),
-#undef BUNDLE_INT_OPTION
-#undef BUNDLE_DOUBLE_OPTION
-  };
-  return *setters;
-}
-
-}  // namespace
-
-Status SetSolverOption(const std::string& key, const std::string& value,
-                       SolverOptions* options) {
-  const std::string name = key.rfind("solver.", 0) == 0 ? key.substr(7) : key;
-  const auto it = Setters().find(name);
-  if (it == Setters().end()) {
-    std::string keys;
-    for (const auto& [k, setter] : Setters()) keys += " " + k;
-    return InvalidArgument("unknown key solver." + name +
-                           "; known keys:" + keys);
-  }
-  return it->second(name, std::string(Trim(value)), options);
-}
-
-std::vector<std::string> SolverOptionKeys() {
-  std::vector<std::string> keys;
-  for (const auto& [k, setter] : Setters()) keys.push_back(k);
-  return keys;
 }
 
 }  // namespace bundle

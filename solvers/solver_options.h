@@ -1,13 +1,15 @@
 // Options of every solver behind the one interface (solver.h). Config keys
 // map one-to-one to fields: `solver.<field>` (e.g. solver.type,
 // solver.max_iterations, solver.loss, solver.loss_scale,
-// solver.ceres_minimizer), set from text by SetSolverOption.
+// solver.ceres_minimizer); the field list is VisitFields(SolverOptions&)
+// in apps/option_fields.h.
 #ifndef SOLVERS_SOLVER_OPTIONS_H_
 #define SOLVERS_SOLVER_OPTIONS_H_
 
 #include <string>
 #include <vector>
 
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 #include "solvers/robust_loss.h"
 
@@ -55,6 +57,46 @@ enum class CeresLinearSolver {
   kCgnr,
   kDenseQr
 };
+
+// The config names of each enum, in the order messages list them; the
+// *Name functions below read these tables.
+inline constexpr EnumName<SolverType> kSolverTypeNames[] = {
+    {SolverType::kGaussNewton, "gauss_newton"},
+    {SolverType::kLevenbergMarquardt, "levenberg_marquardt"},
+    {SolverType::kLbfgs, "lbfgs"},
+    {SolverType::kCeres, "ceres"},
+    {SolverType::kGradientDescent, "gradient_descent"},
+    {SolverType::kNewton, "newton"},
+    {SolverType::kBfgs, "bfgs"}};
+inline constexpr EnumName<LmScaling> kLmScalingNames[] = {
+    {LmScaling::kMarquardt, "marquardt"},
+    {LmScaling::kMinpack, "minpack"},
+    {LmScaling::kIdentity, "identity"},
+    {LmScaling::kJacobi, "jacobi"}};
+inline constexpr EnumName<LmDampingUpdate> kLmDampingUpdateNames[] = {
+    {LmDampingUpdate::kNielsen, "nielsen"},
+    {LmDampingUpdate::kMarquardt, "marquardt"},
+    {LmDampingUpdate::kDelayedGratification, "delayed_gratification"}};
+inline constexpr EnumName<TrustRegion> kTrustRegionNames[] = {
+    {TrustRegion::kLevenbergMarquardt, "levenberg_marquardt"},
+    {TrustRegion::kDogleg, "dogleg"}};
+inline constexpr EnumName<LineSearchType> kLineSearchTypeNames[] = {
+    {LineSearchType::kArmijo, "armijo"}, {LineSearchType::kWolfe, "wolfe"}};
+inline constexpr EnumName<RobustStrategy> kRobustStrategyNames[] = {
+    {RobustStrategy::kIrls, "irls"}, {RobustStrategy::kLifting, "lifting"}};
+inline constexpr EnumName<LinearSolverType> kLinearSolverTypeNames[] = {
+    {LinearSolverType::kPcg, "pcg"},
+    {LinearSolverType::kCholmod, "cholmod"},
+    {LinearSolverType::kDense, "dense"}};
+inline constexpr EnumName<CeresMinimizer> kCeresMinimizerNames[] = {
+    {CeresMinimizer::kLevenbergMarquardt, "lm"},
+    {CeresMinimizer::kDogleg, "dogleg"}};
+inline constexpr EnumName<CeresLinearSolver> kCeresLinearSolverNames[] = {
+    {CeresLinearSolver::kSparseNormalCholesky, "sparse_normal_cholesky"},
+    {CeresLinearSolver::kDenseSchur, "dense_schur"},
+    {CeresLinearSolver::kIterativeSchur, "iterative_schur"},
+    {CeresLinearSolver::kCgnr, "cgnr"},
+    {CeresLinearSolver::kDenseQr, "dense_qr"}};
 
 // "gauss_newton", "levenberg_marquardt", "lbfgs", "ceres",
 // "gradient_descent", "newton", "bfgs".
@@ -163,14 +205,6 @@ struct SolverOptions {
   // "solver.max_iterations = 0; must be >= 1".
   bool Validate(std::string* error) const;
 };
-
-// Sets the field of `key` (with or without the "solver." prefix) from text.
-// Unknown keys and bad values give InvalidArgument naming the key and the
-// allowed values.
-Status SetSolverOption(const std::string& key, const std::string& value,
-                       SolverOptions* options);
-// The keys SetSolverOption accepts, without prefix.
-std::vector<std::string> SolverOptionKeys();
 
 }  // namespace bundle
 

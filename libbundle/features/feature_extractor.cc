@@ -152,24 +152,11 @@ Status DetectAndDescribeSift(cv::Feature2D& sift, const FrameImages& images,
 }  // namespace
 
 const char* FeatureTypeName(FeatureType type) {
-  switch (type) {
-    case FeatureType::kSift:
-      return "sift";
-    case FeatureType::kOrb:
-      return "orb";
-  }
-  return "unknown";
+  return EnumToName(kFeatureTypeNames, type);
 }
 
 bool ParseFeatureType(const std::string& name, FeatureType* type) {
-  if (name == "sift") {
-    *type = FeatureType::kSift;
-  } else if (name == "orb") {
-    *type = FeatureType::kOrb;
-  } else {
-    return false;
-  }
-  return true;
+  return EnumFromName(kFeatureTypeNames, name, type);
 }
 
 bool FeatureOptions::Validate(std::string* error,

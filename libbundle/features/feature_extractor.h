@@ -16,11 +16,15 @@
 
 #include "libbundle/frames/frame.h"
 #include "libbundle/io/sequence.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
 
 enum class FeatureType { kSift, kOrb };
+
+inline constexpr EnumName<FeatureType> kFeatureTypeNames[] = {
+    {FeatureType::kSift, "sift"}, {FeatureType::kOrb, "orb"}};
 
 // "sift" / "orb"; ParseFeatureType returns false on anything else.
 const char* FeatureTypeName(FeatureType type);

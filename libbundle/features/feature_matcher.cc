@@ -175,18 +175,11 @@ Neighbours FindNeighbours(const cv::Mat& data, const cv::Mat& queries, int k,
 }  // namespace
 
 const char* HammingIndexName(HammingIndex index) {
-  return index == HammingIndex::kLsh ? "lsh" : "linear";
+  return EnumToName(kHammingIndexNames, index);
 }
 
 bool ParseHammingIndex(const std::string& name, HammingIndex* index) {
-  if (name == "lsh") {
-    *index = HammingIndex::kLsh;
-  } else if (name == "linear") {
-    *index = HammingIndex::kLinear;
-  } else {
-    return false;
-  }
-  return true;
+  return EnumFromName(kHammingIndexNames, name, index);
 }
 
 bool MatchingOptions::Validate(std::string* error,

@@ -24,11 +24,15 @@
 #include <opencv2/core/mat.hpp>
 
 #include "libbundle/frames/frame.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
 
 enum class HammingIndex { kLsh, kLinear };
+
+inline constexpr EnumName<HammingIndex> kHammingIndexNames[] = {
+    {HammingIndex::kLsh, "lsh"}, {HammingIndex::kLinear, "linear"}};
 
 const char* HammingIndexName(HammingIndex index);
 bool ParseHammingIndex(const std::string& name, HammingIndex* index);

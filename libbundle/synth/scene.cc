@@ -606,26 +606,14 @@ std::string PrimitiveTypeName(PrimitiveType type) {
 }
 
 std::string ScenePresetName(ScenePreset preset) {
-  switch (preset) {
-    case ScenePreset::kRoom:
-      return "room";
-    case ScenePreset::kDesk:
-      return "desk";
-    case ScenePreset::kCorridor:
-      return "corridor";
-    case ScenePreset::kHalfPlain:
-      return "half_plain";
-  }
-  return "unknown";
+  return EnumToName(kScenePresetNames, preset);
 }
 
 StatusOr<ScenePreset> ParseScenePreset(const std::string& name) {
-  for (ScenePreset p : {ScenePreset::kRoom, ScenePreset::kDesk,
-                        ScenePreset::kCorridor, ScenePreset::kHalfPlain}) {
-    if (name == ScenePresetName(p)) return p;
-  }
-  return InvalidArgument("scene = '" + name +
-                         "'; must be one of room, desk, corridor, half_plain");
+  ScenePreset preset{};
+  if (EnumFromName(kScenePresetNames, name, &preset)) return preset;
+  return InvalidArgument("scene = '" + name + "'; must be one of " +
+                         EnumNameList(kScenePresetNames));
 }
 
 bool Scene::Validate(std::string* error) const {

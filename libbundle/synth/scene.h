@@ -17,6 +17,7 @@
 #include "libbundle/geometry/pose.h"
 #include "libbundle/geometry/triangle_mesh.h"
 #include "libbundle/synth/texture.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
@@ -78,6 +79,12 @@ struct SceneAnchors {
 //             walls, the floor and the solids pin all six degrees of freedom
 //             for ICP.
 enum class ScenePreset { kRoom, kDesk, kCorridor, kHalfPlain };
+
+inline constexpr EnumName<ScenePreset> kScenePresetNames[] = {
+    {ScenePreset::kRoom, "room"},
+    {ScenePreset::kDesk, "desk"},
+    {ScenePreset::kCorridor, "corridor"},
+    {ScenePreset::kHalfPlain, "half_plain"}};
 
 std::string ScenePresetName(ScenePreset preset);
 // "room" | "desk" | "corridor" | "half_plain"; InvalidArgument naming the

@@ -22,24 +22,14 @@ Matrix3d RotationAboutCamAxes(double pitch, double yaw, double roll) {
 }  // namespace
 
 std::string TrajectoryPresetName(TrajectoryPreset preset) {
-  switch (preset) {
-    case TrajectoryPreset::kLoop:
-      return "loop";
-    case TrajectoryPreset::kSweep:
-      return "sweep";
-    case TrajectoryPreset::kFast:
-      return "fast";
-  }
-  return "unknown";
+  return EnumToName(kTrajectoryPresetNames, preset);
 }
 
 StatusOr<TrajectoryPreset> ParseTrajectoryPreset(const std::string& name) {
-  for (TrajectoryPreset p : {TrajectoryPreset::kLoop, TrajectoryPreset::kSweep,
-                             TrajectoryPreset::kFast}) {
-    if (name == TrajectoryPresetName(p)) return p;
-  }
-  return InvalidArgument("trajectory = '" + name +
-                         "'; must be one of loop, sweep, fast");
+  TrajectoryPreset preset{};
+  if (EnumFromName(kTrajectoryPresetNames, name, &preset)) return preset;
+  return InvalidArgument("trajectory = '" + name + "'; must be one of " +
+                         EnumNameList(kTrajectoryPresetNames));
 }
 
 bool TrajectoryOptions::Validate(std::string* error) const {

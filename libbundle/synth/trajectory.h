@@ -20,11 +20,17 @@
 
 #include "libbundle/geometry/pose.h"
 #include "libbundle/synth/scene.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
 
 enum class TrajectoryPreset { kLoop, kSweep, kFast };
+
+inline constexpr EnumName<TrajectoryPreset> kTrajectoryPresetNames[] = {
+    {TrajectoryPreset::kLoop, "loop"},
+    {TrajectoryPreset::kSweep, "sweep"},
+    {TrajectoryPreset::kFast, "fast"}};
 
 std::string TrajectoryPresetName(TrajectoryPreset preset);
 // "loop" | "sweep" | "fast"; InvalidArgument naming the allowed values.

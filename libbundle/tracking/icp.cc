@@ -717,43 +717,15 @@ void Finish(const Timer& timer, IcpSummary* summary) {
 }  // namespace
 
 const char* IcpSamplingName(IcpSampling sampling) {
-  switch (sampling) {
-    case IcpSampling::kAll:
-      return "all";
-    case IcpSampling::kUniform:
-      return "uniform";
-    case IcpSampling::kRandom:
-      return "random";
-    case IcpSampling::kNormalSpace:
-      return "normal_space";
-    case IcpSampling::kStable:
-      return "stable";
-  }
-  return "?";
+  return EnumToName(kIcpSamplingNames, sampling);
 }
 
 const char* IcpAssociationName(IcpAssociation association) {
-  switch (association) {
-    case IcpAssociation::kProjective:
-      return "projective";
-    case IcpAssociation::kNearestNeighbor:
-      return "nearest_neighbor";
-  }
-  return "?";
+  return EnumToName(kIcpAssociationNames, association);
 }
 
 const char* IcpMetricName(IcpMetric metric) {
-  switch (metric) {
-    case IcpMetric::kPointToPoint:
-      return "point_to_point";
-    case IcpMetric::kPointToPlane:
-      return "point_to_plane";
-    case IcpMetric::kPointToPlaneLm:
-      return "point_to_plane_lm";
-    case IcpMetric::kSymmetric:
-      return "symmetric";
-  }
-  return "?";
+  return EnumToName(kIcpMetricNames, metric);
 }
 
 const char* IcpTerminationName(IcpTermination termination) {
@@ -771,38 +743,16 @@ const char* IcpTerminationName(IcpTermination termination) {
 }
 
 bool IcpSamplingFromString(const std::string& name, IcpSampling* sampling) {
-  for (IcpSampling s :
-       {IcpSampling::kAll, IcpSampling::kUniform, IcpSampling::kRandom,
-        IcpSampling::kNormalSpace, IcpSampling::kStable}) {
-    if (name == IcpSamplingName(s)) {
-      *sampling = s;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kIcpSamplingNames, name, sampling);
 }
 
 bool IcpAssociationFromString(const std::string& name,
                               IcpAssociation* association) {
-  for (IcpAssociation a :
-       {IcpAssociation::kProjective, IcpAssociation::kNearestNeighbor}) {
-    if (name == IcpAssociationName(a)) {
-      *association = a;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kIcpAssociationNames, name, association);
 }
 
 bool IcpMetricFromString(const std::string& name, IcpMetric* metric) {
-  for (IcpMetric m : {IcpMetric::kPointToPoint, IcpMetric::kPointToPlane,
-                      IcpMetric::kPointToPlaneLm, IcpMetric::kSymmetric}) {
-    if (name == IcpMetricName(m)) {
-      *metric = m;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kIcpMetricNames, name, metric);
 }
 
 bool IcpOptions::Validate(std::string* error, const std::string& prefix) const {

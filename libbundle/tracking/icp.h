@@ -40,6 +40,7 @@
 #include "libbundle/geometry/camera.h"
 #include "libbundle/geometry/eigen_types.h"
 #include "libbundle/geometry/pose.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
@@ -70,6 +71,23 @@ enum class IcpMetric {
   kPointToPlaneLm,
   kSymmetric,
 };
+
+inline constexpr EnumName<IcpSampling> kIcpSamplingNames[] = {
+    {IcpSampling::kAll, "all"},
+    {IcpSampling::kUniform, "uniform"},
+    {IcpSampling::kRandom, "random"},
+    {IcpSampling::kNormalSpace, "normal_space"},
+    {IcpSampling::kStable, "stable"}};
+
+inline constexpr EnumName<IcpAssociation> kIcpAssociationNames[] = {
+    {IcpAssociation::kProjective, "projective"},
+    {IcpAssociation::kNearestNeighbor, "nearest_neighbor"}};
+
+inline constexpr EnumName<IcpMetric> kIcpMetricNames[] = {
+    {IcpMetric::kPointToPoint, "point_to_point"},
+    {IcpMetric::kPointToPlane, "point_to_plane"},
+    {IcpMetric::kPointToPlaneLm, "point_to_plane_lm"},
+    {IcpMetric::kSymmetric, "symmetric"}};
 
 // Config names: "all", "uniform", "random", "normal_space", "stable";
 // "projective", "nearest_neighbor"; "point_to_point", "point_to_plane",

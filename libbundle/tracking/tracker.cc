@@ -11,24 +11,11 @@
 namespace bundle {
 
 const char* TrackingModeName(TrackingMode mode) {
-  switch (mode) {
-    case TrackingMode::kFrameToFrame:
-      return "frame_to_frame";
-    case TrackingMode::kFrameToModel:
-      return "frame_to_model";
-  }
-  return "?";
+  return EnumToName(kTrackingModeNames, mode);
 }
 
 bool TrackingModeFromString(const std::string& name, TrackingMode* mode) {
-  for (TrackingMode m :
-       {TrackingMode::kFrameToFrame, TrackingMode::kFrameToModel}) {
-    if (name == TrackingModeName(m)) {
-      *mode = m;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kTrackingModeNames, name, mode);
 }
 
 bool TrackerOptions::Validate(std::string* error) const {

@@ -27,11 +27,16 @@
 #include "libbundle/tracking/icp.h"
 #include "libbundle/tsdf/raycast.h"
 #include "libbundle/tsdf/tsdf_volume.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
 
 enum class TrackingMode { kFrameToFrame, kFrameToModel };
+
+inline constexpr EnumName<TrackingMode> kTrackingModeNames[] = {
+    {TrackingMode::kFrameToFrame, "frame_to_frame"},
+    {TrackingMode::kFrameToModel, "frame_to_model"}};
 // "frame_to_frame", "frame_to_model".
 const char* TrackingModeName(TrackingMode mode);
 bool TrackingModeFromString(const std::string& name, TrackingMode* mode);

@@ -71,28 +71,12 @@ bool GatherCorners(const TsdfVolume& volume, const Vector3d& grid,
 }  // namespace
 
 const char* TsdfWeightingToString(TsdfWeighting weighting) {
-  switch (weighting) {
-    case TsdfWeighting::kConstant:
-      return "constant";
-    case TsdfWeighting::kInverseSquareDepth:
-      return "inverse_square_depth";
-    case TsdfWeighting::kBundleFusion:
-      return "bundlefusion";
-  }
-  return "unknown";
+  return EnumToName(kTsdfWeightingNames, weighting);
 }
 
 bool TsdfWeightingFromString(const std::string& name,
                              TsdfWeighting* weighting) {
-  for (TsdfWeighting w :
-       {TsdfWeighting::kConstant, TsdfWeighting::kInverseSquareDepth,
-        TsdfWeighting::kBundleFusion}) {
-    if (name == TsdfWeightingToString(w)) {
-      *weighting = w;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kTsdfWeightingNames, name, weighting);
 }
 
 double TsdfOptions::WeightAt(double depth) const {

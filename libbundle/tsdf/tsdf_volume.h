@@ -42,6 +42,7 @@
 #include "libbundle/geometry/camera.h"
 #include "libbundle/geometry/eigen_types.h"
 #include "libbundle/geometry/pose.h"
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
@@ -56,6 +57,11 @@ enum class TsdfWeighting {
   // min_depth)), 1); near observations count up to 1.5 times.
   kBundleFusion,
 };
+
+inline constexpr EnumName<TsdfWeighting> kTsdfWeightingNames[] = {
+    {TsdfWeighting::kConstant, "constant"},
+    {TsdfWeighting::kInverseSquareDepth, "inverse_square_depth"},
+    {TsdfWeighting::kBundleFusion, "bundlefusion"}};
 
 // "constant", "inverse_square_depth", "bundlefusion".
 const char* TsdfWeightingToString(TsdfWeighting weighting);

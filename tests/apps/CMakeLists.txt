@@ -25,13 +25,22 @@ bundle_add_test(SOURCE report_browser_test.cc
 add_dependencies(test_apps_report_browser_test bundlekit)
 # Config mapping of the front end (compiled in: apps/ has no library).
 bundle_add_test(SOURCE front_end_config_test.cc
-  DEPS Bundle::correspondences Bundle::io)
+  DEPS Bundle::bundling Bundle::synth Bundle::io)
 target_sources(test_apps_front_end_config_test PRIVATE
   ${PROJECT_SOURCE_DIR}/apps/front_end_config.cc)
 # Config mapping of bundlekit track's tracking: section.
-bundle_add_test(SOURCE tracking_config_test.cc DEPS Bundle::tracking Bundle::io)
+bundle_add_test(SOURCE tracking_config_test.cc
+  DEPS Bundle::bundling Bundle::synth Bundle::io)
 target_sources(test_apps_tracking_config_test PRIVATE
   ${PROJECT_SOURCE_DIR}/apps/tracking_config.cc)
+# The one field list (apps/option_fields.h): reading, the generated
+# configs/default.yaml, --explain.
+bundle_add_test(SOURCE option_fields_test.cc
+  DEPS Bundle::bundling Bundle::synth Bundle::tracking Bundle::io)
+target_sources(test_apps_option_fields_test PRIVATE
+  ${PROJECT_SOURCE_DIR}/apps/pipeline_config.cc)
+target_compile_definitions(test_apps_option_fields_test
+  PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 bundle_add_test(SOURCE reconstruct_shards_test.cc DEPS Bundle::util
   ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
 add_dependencies(test_apps_reconstruct_shards_test bundlekit)

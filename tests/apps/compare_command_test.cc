@@ -138,8 +138,8 @@ TEST_F(CompareCommandTest, InvalidConfigStopsBeforeAnyWork) {
   EXPECT_EQ(run.exit_code, 2);
   EXPECT_NE(run.output.find("bad_linear.yaml"), std::string::npos)
       << run.output;
-  EXPECT_NE(run.output.find("solver.linear = 'qr'; allowed values: pcg | "
-                            "cholmod | dense"),
+  EXPECT_NE(run.output.find("solver.linear = 'qr'; must be one of pcg, "
+                            "cholmod, dense"),
             std::string::npos)
       << run.output;
   EXPECT_FALSE(std::filesystem::exists(out)) << "work was done";

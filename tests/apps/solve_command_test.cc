@@ -104,8 +104,8 @@ TEST_F(SolveCommandTest, BadConfigIsExitTwoNamingKeyAndAllowedValues) {
   testing::CommandResult run = RunBundlekit(
       "solve " + problem_ + " --set solver.type=newtonian --out " + out);
   EXPECT_EQ(run.exit_code, 2);
-  EXPECT_NE(run.output.find("solver.type = 'newtonian'; allowed values: "
-                            "gauss_newton | levenberg_marquardt | lbfgs | "
+  EXPECT_NE(run.output.find("solver.type = 'newtonian'; must be one of "
+                            "gauss_newton, levenberg_marquardt, lbfgs, "
                             "ceres"),
             std::string::npos)
       << run.output;

@@ -148,9 +148,9 @@ TEST(TrackingConfig, BadValuesNameTheKeyAndOrigin) {
   TrackerOptions options;
   Status status = ReadTrackingConfig(&*config, &options);
   EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(status.message().find("tracking.mode: expected one of "
-                                  "frame_to_frame or frame_to_model, got "
-                                  "'model' (test.yaml:2)"),
+  EXPECT_NE(status.message().find("tracking.mode = 'model'; must be one of "
+                                  "frame_to_frame, frame_to_model "
+                                  "(test.yaml:2)"),
             std::string::npos)
       << status.message();
   config = Config::FromString(

@@ -456,49 +456,11 @@ TEST(SolverOptions, ValidateAndSetNameTheKey) {
   options.ceres_linear_solver = CeresLinearSolver::kDenseSchur;
   EXPECT_TRUE(options.Validate(&error)) << error;
 
+  // Reading the keys from a config: tests/apps/option_fields_test.cc.
   options = SolverOptions();
-  EXPECT_TRUE(
-      SetSolverOption("solver.type", "levenberg_marquardt", &options).ok());
-  EXPECT_EQ(options.type, SolverType::kLevenbergMarquardt);
-  EXPECT_TRUE(SetSolverOption("linear", "cholmod", &options).ok());
-  EXPECT_EQ(options.linear, LinearSolverType::kCholmod);
-  EXPECT_TRUE(SetSolverOption("solver.loss", "huber", &options).ok());
-  EXPECT_TRUE(options.override_loss);
-  EXPECT_TRUE(
-      SetSolverOption("solver.pcg_max_iterations", "150", &options).ok());
-  EXPECT_EQ(options.pcg_max_iterations, 150);
-  const Status bad = SetSolverOption("solver.linear", "qr", &options);
-  EXPECT_EQ(bad.code(), StatusCode::kInvalidArgument);
-  EXPECT_NE(bad.message().find("solver.linear = 'qr'; allowed values: pcg | "
-                               "cholmod | dense"),
-            std::string::npos)
-      << bad.message();
-  const Status unknown = SetSolverOption("solver.iterations", "3", &options);
-  EXPECT_NE(unknown.message().find("unknown key solver.iterations"),
-            std::string::npos);
-  EXPECT_FALSE(SetSolverOption("max_iterations", "many", &options).ok());
-
-  // The trust-region and line-search keys.
-  options = SolverOptions();
-  EXPECT_TRUE(SetSolverOption("solver.lm_scaling", "minpack", &options).ok());
-  EXPECT_EQ(options.lm_scaling, LmScaling::kMinpack);
-  EXPECT_TRUE(
-      SetSolverOption("lm_damping_update", "delayed_gratification", &options)
-          .ok());
-  EXPECT_EQ(options.lm_damping_update, LmDampingUpdate::kDelayedGratification);
-  EXPECT_TRUE(
-      SetSolverOption("lm_geodesic_acceleration", "true", &options).ok());
-  EXPECT_TRUE(options.lm_geodesic_acceleration);
-  EXPECT_TRUE(SetSolverOption("solver.type", "bfgs", &options).ok());
-  EXPECT_EQ(options.type, SolverType::kBfgs);
-  EXPECT_TRUE(SetSolverOption("line_search", "armijo", &options).ok());
+  options.type = SolverType::kBfgs;
+  options.line_search = LineSearchType::kArmijo;
   EXPECT_EQ(options.Name(), "bfgs/armijo");
-  const Status bad_scaling = SetSolverOption("lm_scaling", "more", &options);
-  EXPECT_NE(bad_scaling.message().find(
-                "solver.lm_scaling = 'more'; allowed values: marquardt | "
-                "minpack | identity"),
-            std::string::npos)
-      << bad_scaling.message();
   options = SolverOptions();
   options.type = SolverType::kLevenbergMarquardt;
   options.trust_region = TrustRegion::kDogleg;
@@ -513,7 +475,7 @@ TEST(SolverOptions, ValidateAndSetNameTheKey) {
   options.lm_geodesic_acceleration = true;
   EXPECT_FALSE(options.Validate(&error));
   options = SolverOptions();
-  EXPECT_TRUE(SetSolverOption("solver.robust", "lifting", &options).ok());
+  options.robust = RobustStrategy::kLifting;
   EXPECT_EQ(options.Name(), "gauss_newton/pcg+lifting");
   options.type = SolverType::kLbfgs;
   EXPECT_FALSE(options.Validate(&error));

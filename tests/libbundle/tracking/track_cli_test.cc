@@ -84,9 +84,9 @@ TEST_F(TrackCli, BadKeysExitTwoNamingTheKeyBeforeAnyWork) {
            Case{"--set tracking.icp.metrik=symmetric",
                 "unknown config key 'tracking.icp.metrik'"},
            Case{"--set tracking.icp.metric=plane",
-                "tracking.icp.metric: expected one of point_to_point, "
-                "point_to_plane, point_to_plane_lm or symmetric, got "
-                "'plane'"},
+                "tracking.icp.metric = 'plane'; must be one of "
+                "point_to_point, point_to_plane, point_to_plane_lm, "
+                "symmetric"},
            Case{"--set tracking.icp.max_distance=-1",
                 "tracking.icp.max_distance = -1; must be > 0"},
            Case{"--set tracking.icp.random_seed=-3",
