@@ -41,6 +41,7 @@
 
 #include "apps/commands.h"
 #include "apps/pipeline_config.h"
+#include "apps/sequence_options.h"
 #include "apps/solver_config.h"
 #include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
@@ -69,8 +70,9 @@ struct CompareArgs {
   std::string out;
   std::string pipeline_config;
   std::vector<std::string> sets;
-  std::string format = "auto";
-  std::string camera;
+  // --format, --camera, --depth-scale, --groundtruth, --associations,
+  // --association (apps/sequence_options.h) for a SEQUENCE.
+  SequenceOptions sequence_options;
   int frames = 0;
   int threads = 0;
   bool no_reference = false;
@@ -161,11 +163,8 @@ StatusOr<ComparisonProblem> BuildFromSequence(const CompareArgs& args,
     if (!s.ok()) return s.status();
     reader = std::move(*s);
   } else {
-    SequenceOptions sequence_options;
-    sequence_options.format = args.format;
-    sequence_options.camera = args.camera;
     StatusOr<std::unique_ptr<SequenceReader>> r =
-        OpenSequence(args.input, sequence_options);
+        OpenSequence(args.input, args.sequence_options);
     if (!r.ok()) return r.status();
     reader = std::move(*r);
   }
@@ -770,10 +769,7 @@ void AddCompareCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--set", args->sets,
                   "Override a pipeline config key: key=value")
       ->take_all();
-  sub->add_option("--format", args->format,
-                  "auto | tum | icl | 7scenes | redwood | sens")
-      ->capture_default_str();
-  sub->add_option("--camera", args->camera, "Camera preset or YAML file");
+  AddSequenceOptions(sub, &args->sequence_options);
   AddFrameCountOption(sub, "--frames", &args->frames,
                       "Use the first N frames of a SEQUENCE (0 = all)");
   AddThreadsOption(sub, &args->threads,

@@ -88,32 +88,28 @@ std::string DeltaName(const RpeOptions& options) {
   return FormatDouble(options.delta, 6) + " " + RpeUnitName(options.unit);
 }
 
-// Runs the evaluation; returns the exit code.
-int RunEval(const EvalArgs& args) {
+// Runs the evaluation; InvalidArgument for bad usage (exit code 2).
+Status RunEval(const EvalArgs& args) {
   const bool trajectories = !args.gt.empty() || !args.est.empty();
   const bool meshes = !args.mesh.empty() || !args.gt_mesh.empty();
   if (!trajectories && !meshes) {
-    std::cerr << "bundlekit eval: nothing to evaluate; give --gt GT --est EST "
-                 "and/or --mesh EST.ply --gt-mesh GT.ply\n";
-    return 2;
+    return InvalidArgument(
+        "nothing to evaluate; give --gt GT --est EST and/or --mesh EST.ply "
+        "--gt-mesh GT.ply");
   }
   if (trajectories && (args.gt.empty() || args.est.empty())) {
-    std::cerr << "bundlekit eval: --gt and --est go together\n";
-    return 2;
+    return InvalidArgument("--gt and --est go together");
   }
   if (meshes && (args.mesh.empty() || args.gt_mesh.empty())) {
-    std::cerr << "bundlekit eval: --mesh and --gt-mesh go together\n";
-    return 2;
+    return InvalidArgument("--mesh and --gt-mesh go together");
   }
   if (!args.plot.empty() && !trajectories) {
-    std::cerr << "bundlekit eval: --plot needs --gt and --est\n";
-    return 2;
+    return InvalidArgument("--plot needs --gt and --est");
   }
   RpeUnit unit = RpeUnit::kSeconds;
   if (!ParseRpeUnit(args.delta_unit, &unit)) {
-    std::cerr << "bundlekit eval: --delta-unit '" << args.delta_unit
-              << "'; expected f, s, m, rad or deg\n";
-    return 2;
+    return InvalidArgument("--delta-unit '" + args.delta_unit +
+                           "'; expected f, s, m, rad or deg");
   }
   AteOptions ate_options;
   ate_options.max_difference = args.max_difference;
@@ -121,7 +117,7 @@ int RunEval(const EvalArgs& args) {
   ate_options.estimate_scale = args.scale;
   std::string error;
   if (!ate_options.Validate(&error)) {
-    return ReportStatus("eval", InvalidArgument(error));
+    return InvalidArgument(error);
   }
   // Fixed deltas: the one asked for, or both 1 s and 1 frame.
   std::vector<RpeOptions> rpe_options;
@@ -141,7 +137,7 @@ int RunEval(const EvalArgs& args) {
     options.offset = args.offset;
     options.all_pairs = args.all_pairs;
     if (!options.Validate(&error)) {
-      return ReportStatus("eval", InvalidArgument(error));
+      return InvalidArgument(error);
     }
   }
   if (args.all_pairs) rpe_options.resize(1);
@@ -149,7 +145,7 @@ int RunEval(const EvalArgs& args) {
   mesh_options.threshold = args.mesh_threshold;
   mesh_options.sample_spacing = args.mesh_spacing;
   if (!mesh_options.Validate(&error)) {
-    return ReportStatus("eval", InvalidArgument(error));
+    return InvalidArgument(error);
   }
 
   nlohmann::json json;
@@ -161,11 +157,11 @@ int RunEval(const EvalArgs& args) {
   std::optional<Similarity> gt_from_est;
   if (trajectories) {
     StatusOr<Trajectory> gt = LoadTrajectory(args.gt, args.format);
-    if (!gt.ok()) return ReportStatus("eval", gt.status());
+    if (!gt.ok()) return gt.status();
     StatusOr<Trajectory> est = LoadTrajectory(args.est, args.format);
-    if (!est.ok()) return ReportStatus("eval", est.status());
+    if (!est.ok()) return est.status();
     StatusOr<AteResult> ate = ComputeAte(*gt, *est, ate_options);
-    if (!ate.ok()) return ReportStatus("eval", ate.status());
+    if (!ate.ok()) return ate.status();
     if (ate->matches.size() < kMinMeaningfulPoses) {
       // The alignment has 6 (7 with scale) degrees of freedom: it fits one
       // to three poses (almost) exactly, and ATE ~ 0 says nothing.
@@ -214,7 +210,7 @@ int RunEval(const EvalArgs& args) {
         // A default delta the data is too short for is reported, not fatal;
         // one the user asked for is.
         if (explicit_delta || options.all_pairs) {
-          return ReportStatus("eval", rpe.status());
+          return rpe.status();
         }
         text << "  " << name << ": not available: " << rpe.status().message()
              << "\n";
@@ -245,23 +241,23 @@ int RunEval(const EvalArgs& args) {
                            " m: " + args.est + " vs " + args.gt;
       const Status written =
           WriteTrajectoryPlotSvg(args.plot, *gt, *est, *ate, plot_options);
-      if (!written.ok()) return ReportStatus("eval", written);
+      if (!written.ok()) return written;
       text << "\nplot:          " << args.plot << "\n";
       json["plot"] = args.plot;
     }
   }
   if (meshes) {
     StatusOr<TriangleMesh> estimate = ReadPly(args.mesh);
-    if (!estimate.ok()) return ReportStatus("eval", estimate.status());
+    if (!estimate.ok()) return estimate.status();
     StatusOr<TriangleMesh> ground_truth = ReadPly(args.gt_mesh);
-    if (!ground_truth.ok()) return ReportStatus("eval", ground_truth.status());
+    if (!ground_truth.ok()) return ground_truth.status();
     const bool align = gt_from_est && !args.mesh_as_is;
     StatusOr<MeshEvalResult> result =
         EvaluateMesh(align ? AlignMesh(*estimate, *gt_from_est) : *estimate,
                      *ground_truth, mesh_options);
     if (!result.ok()) {
-      return ReportStatus("eval", DataError(args.mesh + " vs " + args.gt_mesh +
-                                            ": " + result.status().message()));
+      return DataError(args.mesh + " vs " + args.gt_mesh + ": " +
+                       result.status().message());
     }
     if (trajectories) text << "\n";
     text << "mesh:          " << args.mesh << " (" << estimate->vertices.size()
@@ -310,7 +306,7 @@ int RunEval(const EvalArgs& args) {
                                     json.dump(2) + "\n");
     }
     if (written.ok()) written = report.Write(JoinPath(args.out, "report.html"));
-    if (!written.ok()) return ReportStatus("eval", written);
+    if (!written.ok()) return written;
     text << "\nreport:        " << JoinPath(args.out, "report.html") << "\n";
   }
   if (args.json) {
@@ -318,7 +314,7 @@ int RunEval(const EvalArgs& args) {
   } else {
     std::cout << text.str();
   }
-  return 0;
+  return Status::Ok();
 }
 
 }  // namespace
@@ -378,7 +374,7 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
   sub->callback([args, delta, delta_unit, exit_code] {
     args->delta_given = delta->count() > 0;
     args->delta_unit_given = delta_unit->count() > 0;
-    *exit_code = RunEval(*args);
+    *exit_code = ReportStatus("eval", RunEval(*args));
   });
 }
 

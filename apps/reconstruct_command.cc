@@ -20,6 +20,7 @@
 #include "apps/interruptible_reader.h"
 #include "apps/pipeline_config.h"
 #include "apps/reconstruct_report.h"
+#include "apps/sequence_options.h"
 #include "apps/shards.h"
 #include "apps/solver_config.h"
 #include "apps/third_party_log.h"
@@ -50,8 +51,9 @@ struct ReconstructArgs {
   std::string out;
   std::string config;
   std::vector<std::string> sets;
-  std::string format = "auto";
-  std::string camera;
+  // --format, --camera, --depth-scale, --groundtruth, --associations,
+  // --association (apps/sequence_options.h).
+  SequenceOptions sequence_options;
   int frames = 0;
   bool save_problem = false;
   int threads = 0;
@@ -95,8 +97,9 @@ Status LoadOptions(const ReconstructArgs& args, PipelineOptions* options,
   options->tsdf.num_threads = args.threads;
   options->mesh.num_threads = args.threads;
   options->synth.num_threads = args.threads;
-  if (!args.camera.empty() && args.sequence.empty()) {
-    StatusOr<CameraIntrinsics> camera = LoadCamera(args.camera);
+  if (!args.sequence_options.camera.empty() && args.sequence.empty()) {
+    StatusOr<CameraIntrinsics> camera =
+        LoadCamera(args.sequence_options.camera);
     if (!camera.ok()) {
       return InvalidArgument("--camera: " + camera.status().message());
     }
@@ -120,10 +123,7 @@ StatusOr<std::unique_ptr<SequenceReader>> OpenRunSequence(
     *synthetic = s->get();
     return std::unique_ptr<SequenceReader>(std::move(*s));
   }
-  SequenceOptions sequence_options;
-  sequence_options.format = args.format;
-  sequence_options.camera = args.camera;
-  return OpenSequence(args.sequence, sequence_options);
+  return OpenSequence(args.sequence, args.sequence_options);
 }
 
 // --strict: the first frame the reader failed to read fails the run.
@@ -413,18 +413,7 @@ Status RunReconstruct(const ReconstructArgs& args) {
       solves.push_back(SolverSummaryJson(s, false));
     j["solves"] = solves;
     chunks.push_back(j);
-    local_total.num_pairs += c.correspondences.num_pairs;
-    local_total.num_accepted += c.correspondences.num_accepted;
-    local_total.num_removed_by_residual +=
-        c.correspondences.num_removed_by_residual;
-    local_total.counts.raw += c.correspondences.counts.raw;
-    local_total.counts.kabsch += c.correspondences.counts.kabsch;
-    local_total.counts.degenerate += c.correspondences.counts.degenerate;
-    local_total.counts.surface_area += c.correspondences.counts.surface_area;
-    local_total.counts.dense_verify += c.correspondences.counts.dense_verify;
-    for (const auto& [stage, n] : c.correspondences.rejected_at) {
-      local_total.rejected_at[stage] += n;
-    }
+    local_total.Add(c.correspondences);
   }
   report["local"] = {{"chunks", static_cast<int>(result.chunks.size())},
                      {"correspondences", StatsJson(local_total)}};
@@ -482,10 +471,7 @@ void AddReconstructCommand(CLI::App* app, int* exit_code) {
       ->check(ReadableFile());
   sub->add_option("--set", args->sets, "Override a config key: key=value")
       ->take_all();
-  sub->add_option("--format", args->format,
-                  "auto | tum | icl | 7scenes | redwood | sens")
-      ->capture_default_str();
-  sub->add_option("--camera", args->camera, "Camera preset or YAML file");
+  AddSequenceOptions(sub, &args->sequence_options);
   AddFrameCountOption(
       sub, "--frames", &args->frames,
       "Use the first N frames (0 = all; synthetic: its length)");
@@ -565,10 +551,7 @@ void AddPlanCommand(CLI::App* app, int* exit_code) {
   sub->add_option("--config", args->run.config, "YAML config");
   sub->add_option("--set", args->run.sets, "Override a config key: key=value")
       ->take_all();
-  sub->add_option("--format", args->run.format,
-                  "auto | tum | icl | 7scenes | redwood | sens")
-      ->capture_default_str();
-  sub->add_option("--camera", args->run.camera, "Camera preset or YAML file");
+  AddSequenceOptions(sub, &args->run.sequence_options);
   sub->add_option("--frames", args->run.frames, "Use the first N frames");
   sub->callback(
       [args, exit_code] { *exit_code = ReportStatus("plan", RunPlan(*args)); });

@@ -25,6 +25,8 @@ struct CorrespondenceStats {
   int num_removed_by_residual = 0;
 
   void Add(const PairCorrespondences& pair);
+  // Adds another set's counts (e.g. every chunk's into the local total).
+  void Add(const CorrespondenceStats& other);
 };
 
 struct ChunkSummary {

@@ -275,6 +275,20 @@ TEST_F(BadInput, UnknownFormatAndCamera) {
       2, {"no_such_camera"});
 }
 
+// reconstruct and compare take the shared sequence options
+// (apps/sequence_options.h), checked as every command checks them.
+TEST_F(BadInput, SharedSequenceOptions) {
+  ExpectRejected(Reconstruct("--depth-scale -5"), 2, {"--depth-scale"});
+  ExpectRejected(Reconstruct("--groundtruth no_such_gt.txt"), 2,
+                 {"--groundtruth", "no_such_gt.txt"});
+  ExpectRejected(Reconstruct("--associations no_such_assoc.txt"), 2,
+                 {"--associations", "no_such_assoc.txt"});
+  ExpectRejected(RunBundlekit("compare " + Quote(sequence_) +
+                              " solvers/gn_pcg.yaml --depth-scale -5 --out " +
+                              Quote(outputs_->dir())),
+                 2, {"--depth-scale"});
+}
+
 }  // namespace
 }  // namespace testing
 }  // namespace bundle

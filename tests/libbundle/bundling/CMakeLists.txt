@@ -1,4 +1,5 @@
 bundle_add_test(SOURCE bundling_options_test.cc DEPS Bundle::bundling)
+bundle_add_test(SOURCE bundling_summary_test.cc DEPS Bundle::bundling)
 bundle_add_test(SOURCE bundler_test.cc
   DEPS bundle_testing_bundling Bundle::synth TIMEOUT 300)
 bundle_add_test(SOURCE depth_timing_bundling_test.cc
