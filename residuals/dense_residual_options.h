@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "libbundle/util/enum_names.h"
 #include "libbundle/util/string_util.h"
 
 namespace bundle {
@@ -21,21 +22,17 @@ enum class PhotometricSignal {
   kGradientMagnitude,
 };
 
+inline constexpr EnumName<PhotometricSignal> kPhotometricSignalNames[] = {
+    {PhotometricSignal::kIntensity, "intensity"},
+    {PhotometricSignal::kGradientMagnitude, "gradient_magnitude"}};
+
 inline const char* PhotometricSignalName(PhotometricSignal signal) {
-  return signal == PhotometricSignal::kIntensity ? "intensity"
-                                                 : "gradient_magnitude";
+  return EnumToName(kPhotometricSignalNames, signal);
 }
 
 inline bool ParsePhotometricSignal(const std::string& text,
                                    PhotometricSignal* signal) {
-  for (PhotometricSignal s :
-       {PhotometricSignal::kIntensity, PhotometricSignal::kGradientMagnitude}) {
-    if (text == PhotometricSignalName(s)) {
-      *signal = s;
-      return true;
-    }
-  }
-  return false;
+  return EnumFromName(kPhotometricSignalNames, text, signal);
 }
 
 struct DenseResidualOptions {

@@ -22,6 +22,12 @@
 # refinement with colour, default options): tum_fr1_xyz_300 ATE 10.13 mm,
 # RPE 4.30 mm / 0.297 deg (was 14.57 mm, 4.39 mm / 0.441 deg by the CLI).
 # The synthetic bounds stay: those cases were not re-run here.
+# Colour term on intensities with per-pair gain, depth edges skipped
+# (2026-12-17, session 7): tum_fr1_xyz_300 ATE 9.97 -> 11.51 mm, RPE 4.58 mm
+# / 0.328 deg; the bound rises to 12 mm. The hand-held synthetic sequences
+# gain 2-5x (bench_ablation); TUM prefers a 10x heavier colour term (CLI,
+# one thread: colour weight 1e3 11.87 mm, 1e4 10.61 mm, none 12.93 mm), a
+# case for weights from each term's measured noise (issue 15).
 # The solver configs' gaps to the CHOLMOD reference are bounded by each
 # file's compare.cost_tolerance (configs/solvers), not here.
 # compare on tum_fr1_xyz_300 (issue 18 item 5, compare_tum_regression_test):
@@ -51,7 +57,7 @@ synthetic_fast:
 compare_synthetic_44:
   keyframe_ate_rmse_m: 0.0031
 tum_fr1_xyz_300:
-  ate_rmse_m: 0.011
+  ate_rmse_m: 0.012
   rpe_translation_rmse_m: 0.0047
   rpe_rotation_rmse_deg: 0.33
   max_invalid_frames: 0

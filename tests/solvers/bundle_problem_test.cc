@@ -90,6 +90,9 @@ TEST(BundleProblem, ColorGainsUndoAnExposureChange) {
   terms.sparse_weight = 0.0;
   terms.depth_weight = 0.0;
   terms.color_weight = 1.0;
+  // Intensities: the gradient magnitude's ratio between two views of the
+  // same surface is not 1 even at the same exposure (0.82 to 1.22 here).
+  terms.dense.photometric_signal = PhotometricSignal::kIntensity;
   auto color_cost = [&] {
     const NllsProblem problem = bundle.problem.BuildNllsProblem();
     double cost = 0.0;
