@@ -18,7 +18,8 @@ std::string ShortestText(T value, int max_precision, Read read) {
   char buffer[64];
   const double v = static_cast<double>(value);
   // Whole numbers as such ("100000.0", not "1e+05").
-  if (v == static_cast<double>(static_cast<int64_t>(v)) && std::abs(v) < 1e15) {
+  // (The magnitude test comes first: casting 1e32 to int64_t is undefined.)
+  if (std::abs(v) < 1e15 && v == std::trunc(v)) {
     std::snprintf(buffer, sizeof(buffer), "%" PRId64 ".0",
                   static_cast<int64_t>(v));
     return buffer;
