@@ -7,7 +7,8 @@ set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUNDLE_BUILD_DIR:-$repo/build}
 out=${BUNDLE_DEMO_OUT:-$repo/out/demo}
-"$repo/scripts/setup.sh"
+# Only the binary: the tests are scripts/test.sh's.
+BUNDLE_BUILD_TARGET=${BUNDLE_BUILD_TARGET:-bundlekit} "$repo/scripts/setup.sh"
 mkdir -p "$out"
 "$build/bundlekit" reconstruct --out "$out" "$@"
 echo

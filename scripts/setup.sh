@@ -4,6 +4,7 @@
 # there is nothing to do. Extra arguments go to the CMake configure step.
 #   BUNDLE_BUILD_DIR   build folder (default: <repo>/build)
 #   BUNDLE_JOBS        parallel build jobs (default: nproc)
+#   BUNDLE_BUILD_TARGET  build only this target (default: everything)
 set -euo pipefail
 repo=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 build=${BUNDLE_BUILD_DIR:-$repo/build}
@@ -40,7 +41,9 @@ if [ ! -f "$build/CMakeCache.txt" ] || [ $# -gt 0 ]; then
     exit 1
   fi
 fi
-if ! cmake --build "$build" -j "$jobs" >"$build/build.log" 2>&1; then
+target=()
+[ -n "${BUNDLE_BUILD_TARGET:-}" ] && target=(--target "$BUNDLE_BUILD_TARGET")
+if ! cmake --build "$build" -j "$jobs" "${target[@]}" >"$build/build.log" 2>&1; then
   grep -E -B2 -A8 'error|Error' "$build/build.log" | head -n 80 >&2
   echo "setup: build failed (full log: $build/build.log)" >&2
   exit 1

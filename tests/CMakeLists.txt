@@ -9,7 +9,13 @@ function(bundle_add_test)
   get_filename_component(stem ${ARG_SOURCE} NAME_WE)
   get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
   set(target test_${folder}_${stem})
-  add_executable(${target} ${ARG_SOURCE})
+  set(exclude "")
+  if(BUNDLE_SANITIZE AND regression IN_LIST ARG_LABELS)
+    # Regression tests measure the accuracy of the optimised build; the
+    # sanitized one (scripts/sanitizers.sh) runs the unit tests alone.
+    set(exclude EXCLUDE_FROM_ALL)
+  endif()
+  add_executable(${target} ${exclude} ${ARG_SOURCE})
   target_link_libraries(${target} PRIVATE ${ARG_DEPS} bundle_testing GTest::gtest_main)
   bundle_use_precompiled_headers(${target} executable)
   set_target_properties(${target} PROPERTIES OUTPUT_NAME ${stem}
@@ -26,6 +32,9 @@ function(bundle_add_test)
       ENVIRONMENT "BUNDLE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data;OMP_NUM_THREADS=2")
   if(ARG_LABELS)
     set_tests_properties(${folder}/${stem} PROPERTIES LABELS "${ARG_LABELS}")
+  endif()
+  if(regression IN_LIST ARG_LABELS)
+    set_property(GLOBAL APPEND PROPERTY BUNDLE_REGRESSION_TARGETS ${target})
   endif()
 endfunction()
 
@@ -59,4 +68,12 @@ foreach(extra regression robustness)
 endforeach()
 if(BUNDLE_BUILD_FUZZERS)
   add_subdirectory(fuzz)
+endif()
+
+# What `ctest -L regression` runs, and nothing else: the GCC stage of
+# scripts/test.sh builds this (the unit tests run in the sanitized stage).
+get_property(regression_targets GLOBAL PROPERTY BUNDLE_REGRESSION_TARGETS)
+add_custom_target(bundle_regression_tests)
+if(regression_targets)
+  add_dependencies(bundle_regression_tests bundlekit ${regression_targets})
 endif()

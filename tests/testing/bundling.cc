@@ -26,6 +26,10 @@ BundlingOptions SmallBundlingOptions() {
   options.front_end.features.max_num_features = 512;
   options.front_end.frames.dense.width = 80;
   options.front_end.frames.dense.height = 60;
+  // The depth filter at the scale of a 320x240 image: half the default
+  // 5-pixel (640x480) window, about a third of its cost.
+  options.front_end.frames.depth.bilateral_radius = 3;
+  options.front_end.frames.depth.bilateral_sigma_space = 2.5;
   return options;
 }
 
