@@ -377,6 +377,11 @@ void VisitFields(RefineOptions& o, V& v) {
   v.Field("color_gain", &o.color_gain,
           "per dense pair, frame j's colour scaled by its exposure ratio to "
           "frame i");
+  v.Field("estimate_term_weights", &o.estimate_term_weights,
+          "each weight = *_weight / sigma^2, sigma its rows' robust std at "
+          "the current poses (*_weight: dimensionless factors)");
+  v.Field("term_weight_passes", &o.term_weight_passes,
+          "estimate-and-solve passes per dense level (>= 1)");
 }
 
 template <typename V>

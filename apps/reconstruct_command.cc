@@ -430,6 +430,28 @@ Status RunReconstruct(const ReconstructArgs& args) {
     for (const SolverSummary& s : l.solves)
       solves.push_back(SolverSummaryJson(s, false));
     j["solves"] = solves;
+    if (!l.term_weights.empty()) {
+      Json estimates = Json::array();
+      for (const TermWeightEstimate& e : l.term_weights) {
+        const TermSigmas& s = e.sigmas;
+        estimates.push_back(
+            {{"sigma",
+              {{"sparse", s.sparse}, {"depth_m", s.depth}, {"color", s.color}}},
+             {"rms",
+              {{"sparse", s.sparse_rms},
+               {"depth_m", s.depth_rms},
+               {"color", s.color_rms}}},
+             {"rows",
+              {{"sparse", s.sparse_rows},
+               {"depth", s.depth_rows},
+               {"color", s.color_rows}}},
+             {"weight",
+              {{"sparse", e.sparse_weight},
+               {"depth", e.depth_weight},
+               {"color", e.color_weight}}}});
+      }
+      j["term_weights"] = estimates;
+    }
     return j;
   };
   report["global"] = level_json(result.global);

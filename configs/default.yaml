@@ -277,9 +277,9 @@ refine:
     num_threads: 0              # 0 = all (--threads wins)
     ceres_minimizer: lm         # Ceres backend: minimiser
     ceres_linear_solver: sparse_normal_cholesky  # Ceres backend: linear solver
-  sparse_weight: 1.0            # weight of the keypoint term
-  depth_weight: 100000.0        # weight of the dense point-to-plane term
-  color_weight: 1000.0          # weight of the dense colour term
+  sparse_weight: 0.5            # weight of the keypoint term
+  depth_weight: 1.0             # weight of the dense point-to-plane term
+  color_weight: 3.0             # weight of the dense colour term
   sparse_loss: l2               # robust loss of the keypoint term
   sparse_loss_scale: 1.0        # m
   depth_loss: l2                # robust loss of the depth term
@@ -305,6 +305,8 @@ refine:
   dense_level_widths: []        # coarse-to-fine dense caches, e.g. [80, 160, 320] (the first = frames.dense.width); [] = frames.dense alone; finer ones re-read the frames
   dense_level_strides: [2]      # pixel stride per level (the last repeats)
   color_gain: true              # per dense pair, frame j's colour scaled by its exposure ratio to frame i
+  estimate_term_weights: true   # each weight = *_weight / sigma^2, sigma its rows' robust std at the current poses (*_weight: dimensionless factors)
+  term_weight_passes: 1         # estimate-and-solve passes per dense level (>= 1)
 
 # --- TSDF fusion (libbundle/tsdf)
 tsdf:

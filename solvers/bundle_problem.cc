@@ -1,5 +1,6 @@
 #include "solvers/bundle_problem.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
@@ -59,9 +60,11 @@ std::unique_ptr<ResidualTerm> MakeTerm(Analytic analytic,
 // frozen association the rows keep it (and Ceres gets no cost function).
 class DenseTerm : public ResidualTerm {
  public:
-  // The association of every row at `parameters` (the live one).
+  // The association of every row at `parameters` (the live one) and, when
+  // `residuals` is not null, the rows' residuals.
   virtual void Associate(const double* const* parameters,
-                         DenseAssociation* association) const = 0;
+                         DenseAssociation* association,
+                         double* residuals) const = 0;
 };
 
 template <typename PairAnalytic>
@@ -115,11 +118,15 @@ class DensePairTerm final : public DenseTerm {
     if (!frozen_.empty()) return nullptr;
     return pair_.CreateCostFunction(pixels_[row]);
   }
-  void Associate(const double* const* parameters,
-                 DenseAssociation* association) const override {
-    std::vector<double> residuals(pixels_.size());
+  void Associate(const double* const* parameters, DenseAssociation* association,
+                 double* residuals) const override {
+    std::vector<double> scratch;
+    if (residuals == nullptr) {
+      scratch.resize(pixels_.size());
+      residuals = scratch.data();
+    }
     pair_.Evaluate(parameters[0], parameters[1], pixels_.data(), NumResiduals(),
-                   nullptr, residuals.data(), nullptr, association);
+                   nullptr, residuals, nullptr, association);
   }
 
  private:
@@ -141,6 +148,26 @@ bool IsColorPixel(const DenseFrame& frame_j, int pixel) {
   return internal::OnSmoothSurface(frame_j, pixel) &&
          std::isfinite(frame_j.gradient_u[pixel]) &&
          std::isfinite(frame_j.gradient_v[pixel]);
+}
+
+double Rms(const std::vector<double>& values) {
+  if (values.empty()) return 0.0;
+  double sum = 0.0;
+  for (double v : values) sum += v * v;
+  return std::sqrt(sum / static_cast<double>(values.size()));
+}
+
+// 1.4826 x the median of |values| (0 for none); reorders `values`.
+double RobustSigma(std::vector<double>* values) {
+  if (values->empty()) return 0.0;
+  for (double& v : *values) v = std::abs(v);
+  const auto middle = values->begin() + values->size() / 2;
+  std::nth_element(values->begin(), middle, values->end());
+  double median = *middle;
+  if (values->size() % 2 == 0) {
+    median = 0.5 * (median + *std::max_element(values->begin(), middle));
+  }
+  return 1.4826 * median;
 }
 
 bool Fail(std::string* error, const std::string& message) {
@@ -387,6 +414,47 @@ void BundleProblem::EstimateColorGains() {
   }
 }
 
+TermSigmas BundleProblem::EstimateTermSigmas() const {
+  const NllsProblem problem = BuildNllsProblem();
+  std::vector<double> sparse_rows;
+  std::vector<double> depth_rows;
+  std::vector<double> color_rows;
+  std::vector<double> residuals;
+  std::vector<DenseAssociation> association;
+  for (int k = 0; k < problem.NumResidualBlocks(); ++k) {
+    const auto& block = problem.residual_block(k);
+    const double* parameters[2] = {poses_[block.blocks[0]].data(),
+                                   poses_[block.blocks[1]].data()};
+    const int rows = block.term->NumResiduals();
+    residuals.resize(rows);
+    const auto* dense = dynamic_cast<const DenseTerm*>(block.term.get());
+    if (dense == nullptr) {
+      CHECK(block.term->Evaluate(parameters, residuals.data(), nullptr));
+      sparse_rows.insert(sparse_rows.end(), residuals.begin(), residuals.end());
+      continue;
+    }
+    association.resize(rows);
+    dense->Associate(parameters, association.data(), residuals.data());
+    std::vector<double>& out =
+        dynamic_cast<const DepthPairTerm*>(dense) != nullptr ? depth_rows
+                                                             : color_rows;
+    for (int row = 0; row < rows; ++row) {
+      if (association[row] != kNoAssociation) out.push_back(residuals[row]);
+    }
+  }
+  TermSigmas sigmas;
+  sigmas.sparse_rows = static_cast<int64_t>(sparse_rows.size());
+  sigmas.depth_rows = static_cast<int64_t>(depth_rows.size());
+  sigmas.color_rows = static_cast<int64_t>(color_rows.size());
+  sigmas.sparse_rms = Rms(sparse_rows);
+  sigmas.depth_rms = Rms(depth_rows);
+  sigmas.color_rms = Rms(color_rows);
+  sigmas.sparse = RobustSigma(&sparse_rows);
+  sigmas.depth = RobustSigma(&depth_rows);
+  sigmas.color = RobustSigma(&color_rows);
+  return sigmas;
+}
+
 BundleProblem::DenseAssociations BundleProblem::AssociateDense() const {
   const NllsProblem problem = BuildNllsProblem();
   DenseAssociations out;
@@ -397,7 +465,7 @@ BundleProblem::DenseAssociations BundleProblem::AssociateDense() const {
     const double* parameters[2] = {poses_[block.blocks[0]].data(),
                                    poses_[block.blocks[1]].data()};
     out.emplace_back(dense->NumResiduals());
-    dense->Associate(parameters, out.back().data());
+    dense->Associate(parameters, out.back().data(), nullptr);
   }
   return out;
 }

@@ -110,6 +110,25 @@ struct BundleTermOptions {
   bool Validate(std::string* error) const;
 };
 
+// A robust standard deviation of one residual row of each term
+// (BundleProblem::EstimateTermSigmas), in the term's residual units:
+// sparse whitened (sparse_noise_aware) or metres, depth metres, colour
+// dense.photometric_signal. 0 with 0 rows: the term is off (weight 0) or has
+// no rows that count.
+struct TermSigmas {
+  double sparse = 0.0;
+  double depth = 0.0;
+  double color = 0.0;
+  // The root mean square of the same rows, outliers included (the sigma
+  // for Gaussian rows; a heavy tail shows as rms > sigma).
+  double sparse_rms = 0.0;
+  double depth_rms = 0.0;
+  double color_rms = 0.0;
+  int64_t sparse_rows = 0;
+  int64_t depth_rows = 0;
+  int64_t color_rows = 0;
+};
+
 class BundleProblem {
  public:
   BundleProblem() = default;
@@ -141,6 +160,14 @@ class BundleProblem {
   // colour pixels at the current poses (EstimatePhotometricGain with
   // terms().dense); pairs without colour pixels get 1.
   void EstimateColorGains();
+
+  // Each term's noise at the current poses (variance-component estimation
+  // with a robust scale): 1.4826 x the median |r| over the term's rows, the
+  // standard deviation of zero-mean Gaussian rows, unmoved by up to half of
+  // them being outliers. The rows that count: every sparse row (3 per
+  // correspondence) and the dense rows with an association (the others are
+  // zero); terms with weight 0 are not evaluated. Weights do not enter.
+  TermSigmas EstimateTermSigmas() const;
 
   // Checks indices, dense frame count and sizes, term options. DataError /
   // InvalidArgument naming the entry.

@@ -122,7 +122,8 @@ bool RefineOptions::Validate(const std::string& prefix,
     }
   }
   return Fraction(min_valid_fraction, prefix + ".min_valid_fraction", error) &&
-         Positive(max_pose_change, prefix + ".max_pose_change", error);
+         Positive(max_pose_change, prefix + ".max_pose_change", error) &&
+         AtLeast(term_weight_passes, 1, prefix + ".term_weight_passes", error);
 }
 
 BundlingOptions::BundlingOptions() {
@@ -131,16 +132,21 @@ BundlingOptions::BundlingOptions() {
   SetLevelDefaults(10, 150, &refine.solver, &refine.terms);
   // The refinement (issue 15): until the relative cost change is below
   // 1e-4; noise-aware keypoints and each term normalised by its row count,
-  // weights 1 / sigma^2 of one row (keypoints in sigmas, point-to-plane
-  // 3.2 mm, intensity 0.032: the resampling error of an 80x60 cache, which
-  // dominates the sensor noise); a 2 cm association gate (the poses are
-  // within millimetres here; 0.15 m is verification's).
+  // weights 1 / sigma^2 of one row with sigma each term's measured noise
+  // (estimate_term_weights) times a factor: keypoints 0.5, point-to-plane 1,
+  // intensity 3, chosen on a 0.1-0.3-1-3-10 grid over TUM fr1/xyz 300 and
+  // the synthetic hand-held loop, sweep and fast (ATE mm 10.62 / 0.240 /
+  // 0.154 / 0.284; the fixed 1 / sigma^2 of 1 keypoint sigma, 3.2 mm and
+  // 0.032: 11.87 / 0.235 / 0.150 / 0.273; factors 1, 1, 1: 11.64 / 0.457 /
+  // 0.187 / 0.281); a 2 cm association gate (the poses are within
+  // millimetres here; 0.15 m is verification's).
   refine.solver.function_tolerance = 1e-4;
   refine.terms.normalize_terms = true;
   refine.terms.sparse_noise_aware = true;
-  refine.terms.sparse_weight = 1.0;
-  refine.terms.depth_weight = 1e5;
-  refine.terms.color_weight = 1e3;
+  refine.estimate_term_weights = true;
+  refine.terms.sparse_weight = 0.5;
+  refine.terms.depth_weight = 1.0;
+  refine.terms.color_weight = 3.0;
   refine.terms.dense.photometric_signal = PhotometricSignal::kIntensity;
   refine.terms.dense.max_distance = 0.02;
   icp.num_levels = 2;

@@ -90,6 +90,17 @@ struct RefineOptions {
   std::vector<int> dense_level_strides;
   // As LevelOptions::color_gain, before each dense level's solve.
   bool color_gain = true;
+  // Variance-component estimation (issue 15): before each solve of a dense
+  // level, each term's weight becomes terms.<term>_weight / sigma^2, sigma
+  // the robust standard deviation of one of its residual rows at the current
+  // poses (BundleProblem::EstimateTermSigmas; after the colour gains). The
+  // terms' weights are then dimensionless factors: 1 weighs a row by its
+  // measured noise. normalize_terms still divides by the row count. A term
+  // without rows that count (sigma 0) keeps its factor as its weight.
+  bool estimate_term_weights = false;
+  // Solves per dense level, each after estimating the weights again at the
+  // poses the one before left (>= 1; only with estimate_term_weights).
+  int term_weight_passes = 1;
 
   bool Validate(const std::string& prefix, std::string* error) const;
 };

@@ -10,6 +10,7 @@
 
 #include "libbundle/correspondences/correspondence_filter.h"
 #include "libbundle/geometry/pose.h"
+#include "solvers/bundle_problem.h"
 #include "solvers/solver_summary.h"
 
 namespace bundle {
@@ -51,9 +52,21 @@ struct ChunkSummary {
   double max_residual = 0.0;  // metres, over the remaining pairs
 };
 
+// The weights of one solve from its terms' estimated noise
+// (refine.estimate_term_weights): weight = factor / sigma^2, before
+// normalize_terms divides it by the row count.
+struct TermWeightEstimate {
+  TermSigmas sigmas;
+  double sparse_weight = 0.0;
+  double depth_weight = 0.0;
+  double color_weight = 0.0;
+};
+
 struct LevelSummary {
   CorrespondenceStats correspondences;
   std::vector<SolverSummary> solves;
+  // Refinement with estimated term weights: one per solve, in its order.
+  std::vector<TermWeightEstimate> term_weights;
   int num_poses = 0;
   int num_sparse = 0;
   int num_dense_pairs = 0;

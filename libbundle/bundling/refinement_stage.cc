@@ -168,6 +168,25 @@ Status BuildLevelCaches(const SequenceReader& reader,
   return Status::Ok();
 }
 
+// Sets each term's weight of `terms` to its weight in `factors` over its
+// estimated sigma^2 (terms without a sigma keep the factor).
+TermWeightEstimate WeightsFromSigmas(const TermSigmas& sigmas,
+                                     const BundleTermOptions& factors,
+                                     BundleTermOptions* terms) {
+  auto weight = [](double factor, double sigma) {
+    return sigma > 0.0 ? factor / (sigma * sigma) : factor;
+  };
+  terms->sparse_weight = weight(factors.sparse_weight, sigmas.sparse);
+  terms->depth_weight = weight(factors.depth_weight, sigmas.depth);
+  terms->color_weight = weight(factors.color_weight, sigmas.color);
+  TermWeightEstimate estimate;
+  estimate.sigmas = sigmas;
+  estimate.sparse_weight = terms->sparse_weight;
+  estimate.depth_weight = terms->depth_weight;
+  estimate.color_weight = terms->color_weight;
+  return estimate;
+}
+
 }  // namespace
 
 LevelSummary RefinementStage::Run(
@@ -248,7 +267,8 @@ LevelSummary RefinementStage::Run(
     // gradient is (width / first width) times smaller, its squared residual
     // that factor squared. Intensities keep their scale.
     if (refine.terms.dense.photometric_signal ==
-        PhotometricSignal::kGradientMagnitude) {
+            PhotometricSignal::kGradientMagnitude &&
+        !refine.estimate_term_weights) {
       const double scale = static_cast<double>(level.width) /
                            static_cast<double>(levels[0].width);
       problem.terms().color_weight *= scale * scale;
@@ -256,8 +276,21 @@ LevelSummary RefinementStage::Run(
     if (refine.color_gain && problem.terms().color_weight > 0.0) {
       problem.EstimateColorGains();
     }
-    NllsProblem nlls = problem.BuildNllsProblem();
-    summary.solves.push_back(Solve(solver, &nlls));
+    const int passes =
+        refine.estimate_term_weights ? refine.term_weight_passes : 1;
+    for (int pass = 0; pass < passes; ++pass) {
+      if (refine.estimate_term_weights) {
+        // The sigmas' rows: at these poses and with the factors' terms on.
+        problem.terms().sparse_weight = refine.terms.sparse_weight;
+        problem.terms().depth_weight = refine.terms.depth_weight;
+        problem.terms().color_weight = refine.terms.color_weight;
+        summary.term_weights.push_back(WeightsFromSigmas(
+            problem.EstimateTermSigmas(), refine.terms, &problem.terms()));
+      }
+      NllsProblem nlls = problem.BuildNllsProblem();
+      summary.solves.push_back(Solve(solver, &nlls));
+      if (!summary.solves.back().IsSolutionUsable()) break;
+    }
     if (!summary.solves.back().IsSolutionUsable()) break;
   }
   summary.num_poses = problem.NumPoses();
@@ -290,6 +323,13 @@ LevelSummary RefinementStage::Run(
   }
   summary.message =
       "largest pose change " + FormatDouble(max_change, 3) + " m" + level_note;
+  if (!summary.term_weights.empty()) {
+    const TermSigmas& s = summary.term_weights.back().sigmas;
+    summary.message += "; term sigmas (last solve) sparse " +
+                       FormatDouble(s.sparse, 3) + ", depth " +
+                       FormatDouble(1e3 * s.depth, 3) + " mm, colour " +
+                       FormatDouble(s.color, 4);
+  }
   return summary;
 }
 

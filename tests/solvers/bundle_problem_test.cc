@@ -176,6 +176,94 @@ TEST(BundleProblem, NoiseAwareSparseCostIsWhitened) {
   EXPECT_FALSE(problem.Validate().ok());
 }
 
+// Known noise on each term at the true poses: the estimated sigmas recover
+// it. Sparse: both keypoints off by N(0, s) per coordinate, so each row of
+// the world-frame difference has sigma s * sqrt(2); a tenth of the
+// correspondences 0.3 m off (150 sigma) moves the estimate by about 13 %
+// (the median of the inliers' 0.56 quantile), their RMS by about 20 times.
+TEST(BundleProblem, TermSigmasRecoverInjectedSparseNoise) {
+  testing::SyntheticBundleOptions synth;
+  synth.points_per_pair = 100;
+  synth.noise = 0.002;
+  synth.init_rotation_noise = 0.0;
+  synth.init_translation_noise = 0.0;
+  const testing::SyntheticBundle clean = testing::MakeSyntheticBundle(synth);
+  const TermSigmas sigmas = clean.problem.EstimateTermSigmas();
+  EXPECT_EQ(sigmas.sparse_rows,
+            3 * static_cast<int64_t>(clean.problem.sparse().size()));
+  EXPECT_NEAR(sigmas.sparse, std::sqrt(2.0) * synth.noise,
+              0.03 * std::sqrt(2.0) * synth.noise);
+  EXPECT_EQ(sigmas.depth_rows, 0);
+  EXPECT_EQ(sigmas.depth, 0.0);
+  EXPECT_EQ(sigmas.color_rows, 0);
+
+  synth.outlier_fraction = 0.1;
+  const testing::SyntheticBundle outliers = testing::MakeSyntheticBundle(synth);
+  const TermSigmas robust = outliers.problem.EstimateTermSigmas();
+  EXPECT_LT(robust.sparse, 1.2 * std::sqrt(2.0) * synth.noise);
+  EXPECT_GT(robust.sparse_rms, 10.0 * std::sqrt(2.0) * synth.noise);
+  EXPECT_GT(robust.sparse, sigmas.sparse);
+}
+
+// Dense: frame j is frame i (same pose, same image) with N(0, 3 mm) along
+// the normal of i added to each point and N(0, 0.02) to each intensity, so
+// every depth row is that 3 mm draw and every colour row the intensity
+// draw; pixels whose ray is too oblique to the surface for the depth draw
+// have no depth in j. The sigmas recover both; pixels without depth give
+// no rows.
+TEST(BundleProblem, TermSigmasRecoverInjectedDenseNoise) {
+  testing::SyntheticBundleOptions synth;
+  synth.num_poses = 2;
+  synth.dense = true;
+  synth.init_rotation_noise = 0.0;
+  synth.init_translation_noise = 0.0;
+  const testing::SyntheticBundle scene = testing::MakeSyntheticBundle(synth);
+  const DenseFrame& frame_i = scene.problem.dense_frames()[0];
+  DenseFrame frame_j = frame_i;
+  const double depth_sigma = 0.003;
+  const double color_sigma = 0.02;
+  std::mt19937 rng(7);
+  std::normal_distribution<double> normal(0.0, 1.0);
+  int num_depth = 0;
+  for (int k = 0; k < frame_j.NumPixels(); ++k) {
+    if (!frame_i.HasValidPoint(k)) continue;
+    const int u = k % frame_j.width;
+    const int v = k / frame_j.width;
+    // The residual n_i . (p_j - p_i) moves by this per metre of depth.
+    const double along_normal =
+        frame_i.NormalInCam(k).dot(frame_i.camera.Unproject<double>(u, v, 1.0));
+    if (std::abs(along_normal) < 0.3) {
+      frame_j.depth[k] = 0.0f;
+      continue;
+    }
+    frame_j.depth[k] +=
+        static_cast<float>(depth_sigma * normal(rng) / along_normal);
+    frame_j.intensity[k] += static_cast<float>(color_sigma * normal(rng));
+    ++num_depth;
+  }
+  BundleProblem problem({scene.truth[0], scene.truth[0]});
+  problem.dense_frames() = {frame_i, frame_j};
+  problem.dense_pairs().push_back({0, 1});
+  problem.terms().sparse_weight = 0.0;
+  problem.terms().depth_weight = 1.0;
+  problem.terms().color_weight = 1.0;
+  problem.terms().dense.photometric_signal = PhotometricSignal::kIntensity;
+  ASSERT_TRUE(problem.Validate().ok());
+  const TermSigmas sigmas = problem.EstimateTermSigmas();
+  std::printf("rows: depth %lld of %d noisy pixels, colour %lld\n",
+              static_cast<long long>(sigmas.depth_rows), num_depth,
+              static_cast<long long>(sigmas.color_rows));
+  EXPECT_GT(sigmas.depth_rows, num_depth / 2);
+  EXPECT_LE(sigmas.depth_rows, num_depth);
+  EXPECT_GT(sigmas.color_rows, num_depth / 2);
+  EXPECT_NEAR(sigmas.depth, depth_sigma, 0.05 * depth_sigma);
+  EXPECT_NEAR(sigmas.color, color_sigma, 0.05 * color_sigma);
+  // Gaussian rows: the RMS is the same sigma.
+  EXPECT_NEAR(sigmas.depth_rms, depth_sigma, 0.05 * depth_sigma);
+  EXPECT_NEAR(sigmas.color_rms, color_sigma, 0.05 * color_sigma);
+  EXPECT_EQ(sigmas.sparse_rows, 0);
+}
+
 TEST(BundleProblem, TruncatedOrCorruptFilesFailWithTheOffset) {
   testing::SyntheticBundle bundle = SmallDenseBundle();
   const std::string bytes = bundle.problem.Serialize();

@@ -78,6 +78,50 @@ TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
   EXPECT_LT(before, 0.002);
 }
 
+// Estimated term weights (the default): each solve's weights are the
+// factors over its terms' measured sigma^2, reported per solve; with two
+// passes the second estimate is taken at the poses the first solve left,
+// where the dense residuals are no larger.
+TEST(RefinementStage, WeighsEachTermByItsMeasuredNoise) {
+  const std::unique_ptr<SyntheticSequence> sequence =
+      testing::SmallSyntheticSequence(21, /*noise=*/true);
+  BundlingOptions options = testing::SmallBundlingOptions();
+  ASSERT_TRUE(options.refine.estimate_term_weights);
+  options.refine.term_weight_passes = 2;
+  RefinementInput in = MakeInput(*sequence, options);
+  const LevelSummary summary =
+      RefinementStage(options, 2)
+          .Run(in.chunks, in.global, &in.dense, &in.poses);
+  EXPECT_TRUE(summary.applied) << summary.message;
+  ASSERT_EQ(summary.solves.size(), 2u);
+  ASSERT_EQ(summary.term_weights.size(), 2u);
+  const BundleTermOptions& factors = options.refine.terms;
+  for (const TermWeightEstimate& e : summary.term_weights) {
+    const TermSigmas& s = e.sigmas;
+    ASSERT_GT(s.sparse, 0.0);
+    ASSERT_GT(s.depth, 0.0);
+    ASSERT_GT(s.color, 0.0);
+    EXPECT_GT(s.depth_rows, 1000);
+    EXPECT_GT(s.color_rows, 1000);
+    EXPECT_DOUBLE_EQ(e.sparse_weight,
+                     factors.sparse_weight / (s.sparse * s.sparse));
+    EXPECT_DOUBLE_EQ(e.depth_weight,
+                     factors.depth_weight / (s.depth * s.depth));
+    EXPECT_DOUBLE_EQ(e.color_weight,
+                     factors.color_weight / (s.color * s.color));
+    // Sub-millimetre sensor noise: the depth rows' sigma is well below the
+    // 2 cm association gate.
+    EXPECT_LT(s.depth, 0.005);
+  }
+  const TermSigmas& first = summary.term_weights[0].sigmas;
+  const TermSigmas& second = summary.term_weights[1].sigmas;
+  EXPECT_LE(second.depth, 1.05 * first.depth);
+  EXPECT_LE(second.color, 1.05 * first.color);
+  EXPECT_NE(summary.message.find("term sigmas"), std::string::npos)
+      << summary.message;
+  EXPECT_LT(Rmse(*sequence, in.poses), 0.002);
+}
+
 // The refinement's default terms (noise-aware keypoints, each term
 // normalised by its row count, colour on, a 2 cm association gate) keep the
 // accuracy of the propagated poses on the 21-frame noisy sweep and beat the
