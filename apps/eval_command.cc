@@ -153,7 +153,8 @@ Status RunEval(const EvalArgs& args) {
   HtmlReport report("bundlekit eval: " +
                     (trajectories ? args.est + " vs " + args.gt
                                   : args.mesh + " vs " + args.gt_mesh));
-  // The ATE alignment, applied to the mesh too (unless --mesh-as-is).
+  // The alignment of the cameras' views (AteResult::gt_from_est_views),
+  // applied to the mesh (unless --mesh-as-is).
   std::optional<Similarity> gt_from_est;
   if (trajectories) {
     StatusOr<Trajectory> gt = LoadTrajectory(args.gt, args.format);
@@ -171,7 +172,7 @@ Status RunEval(const EvalArgs& args) {
                 << " is mostly absorbed by the alignment and says little\n";
     }
 
-    gt_from_est = ate->gt_from_est;
+    gt_from_est = ate->gt_from_est_views;
     const double scale = ate->gt_from_est.scale;
     text << "ground truth:  " << args.gt << " (" << gt->size() << " poses)\n"
          << "estimate:      " << args.est << " (" << ate->num_est
@@ -266,7 +267,7 @@ Status RunEval(const EvalArgs& args) {
          << ground_truth->faces.size() << " faces, " << result->num_gt_samples
          << " surface samples)\n"
          << "mesh frame:    "
-         << (align ? "mapped by the trajectory's ATE alignment"
+         << (align ? "mapped by the alignment of the trajectory's views"
                    : "as is (no alignment)")
          << "\n\n"
          << StatsHeader("mesh [m]") << StatsRow("  accuracy", result->accuracy)
@@ -290,7 +291,7 @@ Status RunEval(const EvalArgs& args) {
     json["mesh"] = {
         {"path", args.mesh},
         {"gt_path", args.gt_mesh},
-        {"aligned_by_ate", align},
+        {"aligned_by_views", align},
         {"threshold", result->threshold},
         {"accuracy", StatsJson(result->accuracy)},
         {"completeness_distance", StatsJson(result->completeness_distance)},
@@ -362,9 +363,11 @@ void AddEvalCommand(CLI::App* app, int* exit_code) {
       ->check(ReadableFile());
   sub->add_option("--gt-mesh", args->gt_mesh, "Ground-truth mesh (PLY)")
       ->check(ReadableFile());
-  sub->add_flag("--mesh-as-is", args->mesh_as_is,
-                "With --gt/--est: evaluate the mesh in its own frame instead "
-                "of mapping it by the trajectory's ATE alignment");
+  sub->add_flag(
+      "--mesh-as-is", args->mesh_as_is,
+      "With --gt/--est: evaluate the mesh in its own frame instead "
+      "of mapping it by the alignment of the trajectory's views (centres "
+      "and points 1 m along each camera's axes)");
   sub->add_option("--mesh-threshold", args->mesh_threshold,
                   "Distance for precision/completeness, metres")
       ->capture_default_str();

@@ -363,10 +363,10 @@ Status RunReconstruct(const ReconstructArgs& args) {
     }
     if (synthetic != nullptr && ate.ok() && !mesh.vertices.empty()) {
       // The estimate's world is its first frame's camera; the GT mesh is in
-      // the scene's: map the mesh with the ATE alignment.
+      // the scene's: map the mesh with the alignment of the views.
       StatusOr<MeshEvalResult> m =
-          EvaluateMesh(AlignMesh(mesh, ate->gt_from_est), synthetic->GtMesh(),
-                       MeshEvalOptions());
+          EvaluateMesh(AlignMesh(mesh, ate->gt_from_est_views),
+                       synthetic->GtMesh(), MeshEvalOptions());
       if (m.ok()) {
         eval["mesh_accuracy_m"] = ErrorStatsJson(m->accuracy);
         eval["mesh_completeness"] = m->completeness;

@@ -329,8 +329,8 @@ def main():
             elif "error" in e:
                 cells[2] = "eval failed (%s)" % e["error"]
             print("| " + " | ".join(cells) + " |")
-    print("mesh columns: each mesh mapped into the ground truth's frame by its "
-          "trajectory's ATE alignment (bundlekit eval)")
+    print("mesh columns: each mesh mapped into the ground truth's frame by the "
+          "alignment of its trajectory's views (bundlekit eval)")
     return 0 if all(r.get("rc", 1) == 0
                     for result in results for r in result["rows"]) else 1
 

@@ -15,7 +15,8 @@
 // Both meshes must be in the same frame and unit (metres); EvaluateMesh does
 // no alignment. An estimate in its own frame (bundlekit's and most systems'
 // world is their first camera) is mapped into the ground truth's by
-// AlignMesh with the trajectory's ATE alignment (gt_from_est).
+// AlignMesh with the alignment of the trajectory's views
+// (AteResult::gt_from_est_views).
 #ifndef LIBBUNDLE_EVAL_MESH_EVAL_H_
 #define LIBBUNDLE_EVAL_MESH_EVAL_H_
 

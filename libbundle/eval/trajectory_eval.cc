@@ -1,6 +1,7 @@
 #include "libbundle/eval/trajectory_eval.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <tuple>
@@ -117,6 +118,35 @@ Similarity AlignForAte(const std::vector<Vector3d>& est,
   return sim;
 }
 
+// The camera's centre and the points `depth` along its axes.
+std::array<Vector3d, 4> ViewPoints(const Pose3d& world_from_cam, double depth) {
+  const Vector3d c = world_from_cam.translation();
+  const Eigen::Matrix3d r = world_from_cam.rotation().toRotationMatrix();
+  return {c, c + depth * r.col(0), c + depth * r.col(1), c + depth * r.col(2)};
+}
+
+// AteResult::gt_from_est_views: the estimate's axis points at
+// view_depth_m / scale (its own unit), so that they land view_depth_m from
+// its centres after the scale of the position alignment.
+Similarity AlignViews(const Trajectory& gt, const Trajectory& est,
+                      const std::vector<std::pair<size_t, size_t>>& matches,
+                      double scale, const AteOptions& options) {
+  std::vector<Vector3d> gt_points;
+  std::vector<Vector3d> est_points;
+  for (const auto& [a, b] : matches) {
+    for (const Vector3d& p :
+         ViewPoints(gt[a].world_from_cam, options.view_depth_m)) {
+      gt_points.push_back(p);
+    }
+    for (const Vector3d& p :
+         ViewPoints(est[b].world_from_cam,
+                    scale > 0 ? options.view_depth_m / scale : 1.0)) {
+      est_points.push_back(p);
+    }
+  }
+  return AlignForAte(est_points, gt_points, options.estimate_scale);
+}
+
 }  // namespace
 
 ErrorStats ComputeErrorStats(const std::vector<double>& errors) {
@@ -191,6 +221,11 @@ bool AteOptions::Validate(std::string* error) const {
     *error = "ate.offset = " + FormatDouble(offset) + "; must be finite";
     return false;
   }
+  if (!(view_depth_m > 0) || !std::isfinite(view_depth_m)) {
+    *error = "ate.view_depth_m = " + FormatDouble(view_depth_m) +
+             "; must be > 0 and finite";
+    return false;
+  }
   return true;
 }
 
@@ -232,6 +267,8 @@ StatusOr<AteResult> ComputeAte(const Trajectory& gt, const Trajectory& est,
         (gt_points[k] - result.gt_from_est.Apply(est_points[k])).norm());
   }
   result.translation = ComputeErrorStats(result.errors);
+  result.gt_from_est_views = AlignViews(valid_gt, valid_est, matches,
+                                        result.gt_from_est.scale, options);
   return result;
 }
 

@@ -201,8 +201,10 @@ TEST_F(EvalCommandTest, MeshAccuracyAndCompleteness) {
 }
 
 // An estimated mesh in the estimate's frame (moved like its trajectory): with
-// --gt/--est it is mapped by the ATE alignment before it is measured, and
-// --mesh-as-is measures it where it is.
+// --gt/--est it is mapped by the alignment of the trajectory's views before
+// it is measured (the centres' 5 mm noise moves that alignment by ~5e-5 m
+// at the square; the orientations are exact), and --mesh-as-is measures it
+// where it is.
 TEST_F(EvalCommandTest, MeshIsMappedByTheTrajectoryAlignment) {
   TriangleMesh square;
   square.vertices = {Vector3f(0, 0, 0), Vector3f(1, 0, 0), Vector3f(1, 1, 0),
@@ -221,14 +223,14 @@ TEST_F(EvalCommandTest, MeshIsMappedByTheTrajectoryAlignment) {
   RunResult run = RunBundlekit(both);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   nlohmann::json json = nlohmann::json::parse(run.output);
-  EXPECT_TRUE(json["mesh"]["aligned_by_ate"].get<bool>());
-  EXPECT_NEAR(json["mesh"]["accuracy"]["mean"].get<double>(), 0.01, 1e-5);
+  EXPECT_TRUE(json["mesh"]["aligned_by_views"].get<bool>());
+  EXPECT_NEAR(json["mesh"]["accuracy"]["mean"].get<double>(), 0.01, 2e-4);
   EXPECT_EQ(json["mesh"]["completeness"], 1.0);
 
   run = RunBundlekit(both + " --mesh-as-is");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   json = nlohmann::json::parse(run.output);
-  EXPECT_FALSE(json["mesh"]["aligned_by_ate"].get<bool>());
+  EXPECT_FALSE(json["mesh"]["aligned_by_views"].get<bool>());
   EXPECT_GT(json["mesh"]["accuracy"]["mean"].get<double>(), 0.1);
 }
 

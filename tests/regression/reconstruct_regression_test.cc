@@ -120,7 +120,7 @@ void CheckSynthetic(const std::string& key, TrajectoryPreset preset,
   StatusOr<TriangleMesh> mesh = ExtractMesh(volume, MarchingCubesOptions());
   ASSERT_TRUE(mesh.ok()) << mesh.status().message();
   for (Vector3f& v : mesh->vertices) {
-    v = ate->gt_from_est.Apply(v.cast<double>()).cast<float>();
+    v = ate->gt_from_est_views.Apply(v.cast<double>()).cast<float>();
   }
   StatusOr<MeshEvalResult> accuracy =
       EvaluateMesh(*mesh, (*sequence)->GtMesh(), MeshEvalOptions());

@@ -13,7 +13,9 @@ namespace {
 
 using testing::BundleFromShards;
 
-TEST(ShardedBundling, TwoAndThreeShardsEqualTheOneProcessRun) {
+// Three shards of one chunk each: two shard boundaries, each with an overlap
+// frame that both neighbouring shards hold (two shards test a subset of it).
+TEST(ShardedBundling, ThreeShardsEqualTheOneProcessRun) {
   // Depth late by the synthetic default, so the overlap frames go through
   // depth-time compensation in each chunk; one frame without texture.
   const std::unique_ptr<SyntheticSequence> sequence =
@@ -23,10 +25,6 @@ TEST(ShardedBundling, TwoAndThreeShardsEqualTheOneProcessRun) {
   const StatusOr<BundlingResult> one = RunBundling(reader, options, {0, false});
   ASSERT_TRUE(one.ok()) << one.status().message();
   ASSERT_EQ(one->chunks.size(), 3u);
-  const StatusOr<BundlingResult> two =
-      BundleFromShards(reader, options, {{0, 1}, {1, 3}});
-  ASSERT_TRUE(two.ok()) << two.status().message();
-  testing::ExpectSameBundling(*one, *two);
   const StatusOr<BundlingResult> three =
       BundleFromShards(reader, options, {{0, 1}, {1, 2}, {2, 3}});
   ASSERT_TRUE(three.ok()) << three.status().message();

@@ -1,6 +1,7 @@
 #include "libbundle/eval/trajectory_eval.h"
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -166,6 +167,45 @@ TEST(ComputeAte, CollinearTrajectoryStillAligns) {
   StatusOr<AteResult> ate = ComputeAte(gt, est);
   ASSERT_TRUE(ate.ok()) << ate.status().ToString();
   EXPECT_LT(ate->translation.max, 1e-12);
+}
+
+// A nearly straight path (a sweep: 1 m along x, 2 mm of wobble) estimated
+// exactly up to a rigid move, its positions 0.2 mm noisy: the positions
+// leave the rotation about the path barely observed, the views pin it.
+TEST(ComputeAte, ViewAlignmentPinsTheRotationAboutAStraightPath) {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> noise(0.0, 2e-4);
+  const Pose3d moved = testing::RandomPose(&rng, 2.0, 1.0);
+  Trajectory gt, est;
+  for (int k = 0; k < 50; ++k) {
+    const double x = 0.02 * k;
+    const Pose3d pose(
+        Eigen::Quaterniond(Eigen::AngleAxisd(0.3 * x, Vector3d::UnitY())),
+        Vector3d(x, 0.002 * std::sin(7.0 * x), 0.002 * std::cos(5.0 * x)));
+    gt.push_back(Stamped(k, pose));
+    Pose3d noisy = moved * pose;
+    noisy.translation() += Vector3d(noise(rng), noise(rng), noise(rng));
+    est.push_back(Stamped(k, noisy));
+  }
+  StatusOr<AteResult> ate = ComputeAte(gt, est);
+  ASSERT_TRUE(ate.ok()) << ate.status().ToString();
+  const auto misalignment_deg = [&](const Similarity& gt_from_est) {
+    const Eigen::Quaterniond error(gt_from_est.target_from_source.rotation() *
+                                   moved.rotation());
+    return Eigen::AngleAxisd(error).angle() * 180.0 / M_PI;
+  };
+  const double by_positions = misalignment_deg(ate->gt_from_est);
+  const double by_views = misalignment_deg(ate->gt_from_est_views);
+  std::cout << "misalignment: positions " << by_positions << " deg, views "
+            << by_views << " deg\n";
+  EXPECT_GT(by_positions, 0.2);
+  EXPECT_LT(by_views, 0.02);
+  EXPECT_EQ(ate->gt_from_est_views.scale, 1.0);
+
+  AteOptions bad;
+  bad.view_depth_m = 0.0;
+  EXPECT_EQ(ComputeAte(gt, est, bad).status().code(),
+            StatusCode::kInvalidArgument);
 }
 
 TEST(ComputeAte, NoOverlapIsADataError) {
