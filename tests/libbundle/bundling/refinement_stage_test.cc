@@ -56,13 +56,33 @@ double Rmse(const SequenceReader& reader,
   return testing::AteRmse(reader, result);
 }
 
-TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
-  const std::unique_ptr<SyntheticSequence> sequence =
-      testing::SmallSyntheticSequence(21, /*noise=*/true);
+// The noisy 21-frame sweep and what the refinement starts from, made once
+// for the tests that share them (rendering and the chunk and global stages
+// are most of each test's time; refine.* does not enter them).
+class RefinementStageTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    sequence_ = testing::SmallSyntheticSequence(21, /*noise=*/true).release();
+    input_ = new RefinementInput(
+        MakeInput(*sequence_, testing::SmallBundlingOptions()));
+  }
+  static void TearDownTestSuite() {
+    delete input_;
+    delete sequence_;
+  }
+  static const SyntheticSequence& Sequence() { return *sequence_; }
+  static RefinementInput Input() { return *input_; }
+
+ private:
+  static inline SyntheticSequence* sequence_ = nullptr;
+  static inline RefinementInput* input_ = nullptr;
+};
+
+TEST_F(RefinementStageTest, RefinesAllFramesWithDensePairs) {
   const BundlingOptions options = testing::SmallBundlingOptions();
-  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput in = Input();
   for (const auto& pose : in.poses) ASSERT_TRUE(pose.has_value());
-  const double before = Rmse(*sequence, in.poses);
+  const double before = Rmse(Sequence(), in.poses);
   const LevelSummary summary =
       RefinementStage(options, 2)
           .Run(in.chunks, in.global, &in.dense, &in.poses);
@@ -73,7 +93,7 @@ TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
   ASSERT_EQ(summary.solves.size(), 1u);
   // The size of the change; its sign: NoiseAwareNormalisedTermsKeepThe-
   // Accuracy below.
-  const double after = Rmse(*sequence, in.poses);
+  const double after = Rmse(Sequence(), in.poses);
   EXPECT_LT(after, 0.002) << before << " -> " << after;
   EXPECT_LT(before, 0.002);
 }
@@ -82,13 +102,11 @@ TEST(RefinementStage, RefinesAllFramesWithDensePairs) {
 // factors over its terms' measured sigma^2, reported per solve; with two
 // passes the second estimate is taken at the poses the first solve left,
 // where the dense residuals are no larger.
-TEST(RefinementStage, WeighsEachTermByItsMeasuredNoise) {
-  const std::unique_ptr<SyntheticSequence> sequence =
-      testing::SmallSyntheticSequence(21, /*noise=*/true);
+TEST_F(RefinementStageTest, WeighsEachTermByItsMeasuredNoise) {
   BundlingOptions options = testing::SmallBundlingOptions();
   ASSERT_TRUE(options.refine.estimate_term_weights);
   options.refine.term_weight_passes = 2;
-  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput in = Input();
   const LevelSummary summary =
       RefinementStage(options, 2)
           .Run(in.chunks, in.global, &in.dense, &in.poses);
@@ -119,7 +137,7 @@ TEST(RefinementStage, WeighsEachTermByItsMeasuredNoise) {
   EXPECT_LE(second.color, 1.05 * first.color);
   EXPECT_NE(summary.message.find("term sigmas"), std::string::npos)
       << summary.message;
-  EXPECT_LT(Rmse(*sequence, in.poses), 0.002);
+  EXPECT_LT(Rmse(Sequence(), in.poses), 0.002);
 }
 
 // The refinement's default terms (noise-aware keypoints, each term
@@ -127,18 +145,16 @@ TEST(RefinementStage, WeighsEachTermByItsMeasuredNoise) {
 // accuracy of the propagated poses on the 21-frame noisy sweep and beat the
 // earlier per-row metre weights without colour (measured: 0.236 mm
 // propagated -> 0.160 mm refined; the old terms 0.227 mm).
-TEST(RefinementStage, NoiseAwareNormalisedTermsKeepTheAccuracy) {
-  const std::unique_ptr<SyntheticSequence> sequence =
-      testing::SmallSyntheticSequence(21, /*noise=*/true);
+TEST_F(RefinementStageTest, NoiseAwareNormalisedTermsKeepTheAccuracy) {
   BundlingOptions options = testing::SmallBundlingOptions();
-  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput in = Input();
   RefinementInput old_terms_input = in;
-  const double before = Rmse(*sequence, in.poses);
+  const double before = Rmse(Sequence(), in.poses);
   const LevelSummary summary =
       RefinementStage(options, 2)
           .Run(in.chunks, in.global, &in.dense, &in.poses);
   EXPECT_TRUE(summary.applied) << summary.message;
-  const double after = Rmse(*sequence, in.poses);
+  const double after = Rmse(Sequence(), in.poses);
 
   BundleTermOptions& old_terms = options.refine.terms;
   old_terms.normalize_terms = false;
@@ -149,7 +165,7 @@ TEST(RefinementStage, NoiseAwareNormalisedTermsKeepTheAccuracy) {
   RefinementStage(options, 2)
       .Run(old_terms_input.chunks, old_terms_input.global,
            &old_terms_input.dense, &old_terms_input.poses);
-  const double after_old = Rmse(*sequence, old_terms_input.poses);
+  const double after_old = Rmse(Sequence(), old_terms_input.poses);
   std::printf("propagated %.3f mm -> refined %.3f mm (old terms %.3f mm)\n",
               1e3 * before, 1e3 * after, 1e3 * after_old);
   EXPECT_LT(after, before + 0.0002) << before << " -> " << after;
@@ -213,23 +229,21 @@ TEST(RefinementStage, StartedAtTheTruthOnExactDataStaysThere) {
 // Coarse to fine: one solve per level, the finer caches re-read from the
 // sequence at their own size; without a sequence the finer levels are
 // skipped and the summary says so.
-TEST(RefinementStage, SolvesEachDenseLevelCoarseToFine) {
-  const std::unique_ptr<SyntheticSequence> sequence =
-      testing::SmallSyntheticSequence(21, /*noise=*/true);
+TEST_F(RefinementStageTest, SolvesEachDenseLevelCoarseToFine) {
   BundlingOptions options = testing::SmallBundlingOptions();
   options.refine.dense_level_widths = {80, 160};
   options.refine.dense_level_strides = {2, 4};
-  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput in = Input();
   RefinementInput without_reader = in;
   const LevelSummary summary =
-      RefinementStage(options, 2, sequence.get())
+      RefinementStage(options, 2, &Sequence())
           .Run(in.chunks, in.global, &in.dense, &in.poses);
   EXPECT_TRUE(summary.applied) << summary.message;
   ASSERT_EQ(summary.solves.size(), 2u);
   EXPECT_TRUE(summary.solves[1].IsSolutionUsable());
   EXPECT_EQ(summary.message.find("skipped"), std::string::npos)
       << summary.message;
-  EXPECT_LT(Rmse(*sequence, in.poses), 0.002);
+  EXPECT_LT(Rmse(Sequence(), in.poses), 0.002);
 
   const LevelSummary coarse =
       RefinementStage(options, 2)
@@ -242,11 +256,9 @@ TEST(RefinementStage, SolvesEachDenseLevelCoarseToFine) {
       << coarse.message;
 }
 
-TEST(RefinementStage, KeepsThePosesWhenDisabledOrRejected) {
-  const std::unique_ptr<SyntheticSequence> sequence =
-      testing::SmallSyntheticSequence(21, /*noise=*/true);
+TEST_F(RefinementStageTest, KeepsThePosesWhenDisabledOrRejected) {
   BundlingOptions options = testing::SmallBundlingOptions();
-  RefinementInput in = MakeInput(*sequence, options);
+  RefinementInput in = Input();
   const std::vector<std::optional<Pose3d>> propagated = in.poses;
 
   options.refine.enabled = false;
