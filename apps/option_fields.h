@@ -504,6 +504,9 @@ void VisitFields(PipelineOptions& p, TrackerOptions& t, V& v) {
   v.Section("mesh", "Marching cubes", [&](V& s) {
     s.Field("min_weight", &p.mesh.min_weight,
             "voxels with less weight are not meshed");
+    s.Field("max_sdf_jump", &p.mesh.max_sdf_jump,
+            "voxels; cubes whose zero crossing jumps more are not meshed "
+            "(silhouette skirts; 0 = off)");
     // Key "write" <-> PipelineOptions::write_mesh.
     s.Field("write", &p.write_mesh, "write mesh.ply (the TSDF runs only then)");
   });

@@ -322,6 +322,7 @@ tsdf:
 # --- Marching cubes
 mesh:
   min_weight: 0.5               # voxels with less weight are not meshed
+  max_sdf_jump: 3.0             # voxels; cubes whose zero crossing jumps more are not meshed (silhouette skirts; 0 = off)
   write: true                   # write mesh.ply (the TSDF runs only then)
 
 # --- Dense ICP tracking, `bundlekit track` (TrackerOptions): KinectFusion (Newcombe et al. 2011) unless a comment says otherwise; its TSDF is the tsdf: section

@@ -1,5 +1,6 @@
 #include "libbundle/tsdf/marching_cubes.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -213,7 +214,8 @@ struct Scratch {
 };
 
 void MeshBlock(const TsdfVolume& volume, const TsdfBlock& block,
-               float min_weight, Scratch* scratch, BlockMesh* out) {
+               float min_weight, float max_sdf_jump, Scratch* scratch,
+               BlockMesh* out) {
   if (!MayHaveSurface(volume, block, min_weight)) return;
   // Padded copy of the block and the faces of its 26 neighbours.
   std::vector<Sample>& grid = scratch->grid;
@@ -279,6 +281,7 @@ void MeshBlock(const TsdfVolume& volume, const TsdfBlock& block,
   };
 
   const float voxel_size = static_cast<float>(volume.voxel_size());
+  const float max_step = max_sdf_jump * voxel_size;
   const Vector3i block_origin = kTsdfBlockSize * block.index;
   // Local vertex of each edge: low corner (0..8)^3 times axis.
   constexpr int kEdgeSide = kTsdfBlockSize + 1;
@@ -286,6 +289,22 @@ void MeshBlock(const TsdfVolume& volume, const TsdfBlock& block,
   edge_vertex.assign(kEdgeSide * kEdgeSide * kEdgeSide * 3, -1);
   auto valid = [&](const Sample& s) {
     return s.weight > 0.0f && s.weight >= min_weight;
+  };
+  // The cube's largest |sdf| step along an edge with a sign change.
+  auto largest_crossing_step = [&](int x, int y, int z) {
+    float step = 0.0f;
+    for (int c = 0; c < 8; ++c) {
+      const Sample& s0 = at(x + (c & 1), y + ((c >> 1) & 1), z + (c >> 2));
+      for (int axis = 0; axis < 3; ++axis) {
+        if ((c >> axis) & 1) continue;
+        const int d = c | (1 << axis);
+        const Sample& s1 = at(x + (d & 1), y + ((d >> 1) & 1), z + (d >> 2));
+        if ((s0.sdf < 0.0f) != (s1.sdf < 0.0f)) {
+          step = std::max(step, std::abs(s1.sdf - s0.sdf));
+        }
+      }
+    }
+    return step;
   };
 
   for (int z = 0; z < kTsdfBlockSize; ++z) {
@@ -299,6 +318,9 @@ void MeshBlock(const TsdfVolume& volume, const TsdfBlock& block,
           if (s.sdf < 0.0f) mask |= 1 << c;
         }
         if (!complete || mask == 0 || mask == 255) continue;
+        if (max_step > 0.0f && largest_crossing_step(x, y, z) > max_step) {
+          continue;
+        }
         const std::vector<int>& triangles =
             internal::MarchingCubesTriangles(mask);
         int corner_vertex[3];
@@ -371,6 +393,14 @@ bool MarchingCubesOptions::Validate(std::string* error) const {
     }
     return false;
   }
+  if (!(max_sdf_jump >= 0.0) || !std::isfinite(max_sdf_jump)) {
+    if (error != nullptr) {
+      std::ostringstream out;
+      out << "mesh.max_sdf_jump = " << max_sdf_jump << "; must be >= 0";
+      *error = out.str();
+    }
+    return false;
+  }
   return true;
 }
 
@@ -389,13 +419,14 @@ StatusOr<TriangleMesh> ExtractMesh(const TsdfVolume& volume,
   }
   std::vector<BlockMesh> parts(num_blocks);
   const float min_weight = static_cast<float>(options.min_weight);
+  const float max_sdf_jump = static_cast<float>(options.max_sdf_jump);
   ParallelForBlocks(0, num_blocks, /*block_size=*/64, options.num_threads,
                     [&](int64_t begin, int64_t end, int64_t) {
                       if (InterruptSignal() != 0) return;  // see below
                       Scratch scratch;
                       for (int64_t b = begin; b < end; ++b) {
-                        MeshBlock(volume, volume.block(b), min_weight, &scratch,
-                                  &parts[b]);
+                        MeshBlock(volume, volume.block(b), min_weight,
+                                  max_sdf_jump, &scratch, &parts[b]);
                       }
                     });
   BUNDLE_RETURN_IF_ERROR(CheckInterrupt("during marching cubes"));

@@ -28,6 +28,16 @@ struct MarchingCubesOptions {
   // Cubes with a corner below this weight (observations at 1 m, see
   // TsdfWeighting) are skipped; must be > 0 (weight 0 means unobserved).
   double min_weight = 0.5;
+  // Cubes with a zero crossing between corners whose distances differ by
+  // more than this many voxels are skipped (0 = off): a real surface
+  // changes the projective distance by about a voxel per voxel (1 / cos of
+  // the viewing angle), the jump from the far side of an object's
+  // truncation band (< 0) to the free space seen past its silhouette (> 0)
+  // by centimetres, and meshing it leaves a skirt behind every edge.
+  // Measured on three hand-held synthetic sequences (150 frames, 640x480,
+  // 1 cm voxels): mesh mean error 1.70 / 1.63 / 1.19 mm with 0, 0.76 /
+  // 0.43 / 0.51 mm with 3 at the same completeness (2: 1-2 % less).
+  double max_sdf_jump = 3.0;
   // Threads (<= 0: all). The mesh is identical for any thread count.
   int num_threads = 0;
 

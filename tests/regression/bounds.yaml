@@ -10,19 +10,19 @@ synthetic_loop:  # 60 frames, 640x480, Kinect noise
   ate_rmse_m: 0.0009               # measured 0.603 mm
   rpe_translation_rmse_m: 0.0004   # 0.276 mm
   rpe_rotation_rmse_deg: 0.014     # 0.0095 deg
-  mesh_mean_distance_m: 0.0025     # 2.02 mm
+  mesh_mean_distance_m: 0.0013     # 0.97 mm
   max_invalid_frames: 0
 synthetic_sweep:  # 40 frames, 320x240
   ate_rmse_m: 0.0004               # 0.246 mm
   rpe_translation_rmse_m: 0.00025  # 0.173 mm
   rpe_rotation_rmse_deg: 0.02      # 0.0135 deg
-  mesh_mean_distance_m: 0.0025     # 1.94 mm
+  mesh_mean_distance_m: 0.0015     # 1.20 mm
   max_invalid_frames: 0
 synthetic_fast:  # 40 frames, 320x240
   ate_rmse_m: 0.0006               # 0.412 mm
   rpe_translation_rmse_m: 0.00035  # 0.247 mm
   rpe_rotation_rmse_deg: 0.018     # 0.0128 deg
-  mesh_mean_distance_m: 0.0017     # 1.29 mm
+  mesh_mean_distance_m: 0.0015     # 1.22 mm
   max_invalid_frames: 0
 compare_synthetic_44:
   keyframe_ate_rmse_m: 0.0012      # gn_pcg 0.857 mm, gn_cholmod 0.864 mm

@@ -140,7 +140,10 @@ TEST(MarchingCubes, RandomFieldGivesClosedSurfaces) {
         return p.cwiseAbs().maxCoeff() > border ? 1.0 : noise(rng);
       },
       &volume);
-  const StatusOr<TriangleMesh> mesh = ExtractMesh(volume, {});
+  // Metre-sized jumps everywhere: no skirt filter, every crossing meshed.
+  MarchingCubesOptions options;
+  options.max_sdf_jump = 0.0;
+  const StatusOr<TriangleMesh> mesh = ExtractMesh(volume, options);
   ASSERT_TRUE(mesh.ok());
   EXPECT_GT(mesh->faces.size(), 10000u);
   ExpectClosedAndOriented(*mesh);
@@ -163,6 +166,62 @@ TEST(MarchingCubes, SkipsLowWeightVoxelsAndValidates) {
   EXPECT_EQ(error, "mesh.min_weight = 0; must be > 0");
   mesh = ExtractMesh(volume, options);
   EXPECT_EQ(mesh.status().code(), StatusCode::kInvalidArgument);
+}
+
+// A plane z = 1.5 cm (y < 0) beside a silhouette skirt (y >= 0): the far
+// side of an object's truncation band (-4 cm) next to free space (+4 cm),
+// a zero crossing that jumps 8 voxels. max_sdf_jump drops the skirt and
+// keeps every cube of the plane.
+TEST(MarchingCubes, MaxSdfJumpDropsSilhouetteSkirts) {
+  TsdfVolume volume{TsdfOptions()};
+  ASSERT_EQ(volume.voxel_size(), 0.01);
+  FillVolume(
+      2,
+      [](const Vector3d& p) {
+        if (p.y() < 0.0) return p.z() - 0.015;
+        return p.x() < 0.005 ? -0.04 : 0.04;
+      },
+      &volume);
+  const auto on_plane = [](const TriangleMesh& mesh, const Vector3i& f) {
+    for (int k = 0; k < 3; ++k) {
+      const Vector3f& v = mesh.vertices[f[k]];
+      if (v.y() > -0.015f || std::abs(v.z() - 0.015f) > 1e-4f) return false;
+    }
+    return true;
+  };
+  const auto count = [&](const TriangleMesh& mesh, int* plane, int* other) {
+    *plane = 0;
+    *other = 0;
+    for (const Vector3i& f : mesh.faces)
+      ++(on_plane(mesh, f) ? *plane : *other);
+  };
+  MarchingCubesOptions options;
+  EXPECT_EQ(options.max_sdf_jump, 3.0);
+  options.max_sdf_jump = 0.0;
+  StatusOr<TriangleMesh> all = ExtractMesh(volume, options);
+  ASSERT_TRUE(all.ok());
+  options.max_sdf_jump = 3.0;
+  StatusOr<TriangleMesh> filtered = ExtractMesh(volume, options);
+  ASSERT_TRUE(filtered.ok());
+  int plane_all = 0, other_all = 0, plane_filtered = 0, other_filtered = 0;
+  count(*all, &plane_all, &other_all);
+  count(*filtered, &plane_filtered, &other_filtered);
+  EXPECT_GT(plane_all, 100);
+  EXPECT_GT(other_all, 100);  // the skirt
+  EXPECT_EQ(plane_filtered, plane_all);
+  // Only cubes at the seam between the plane and the skirt (y within a
+  // voxel of 0) may remain besides the plane.
+  for (const Vector3i& f : filtered->faces) {
+    if (on_plane(*filtered, f)) continue;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LT(std::abs(filtered->vertices[f[k]].y()), 0.0201f);
+    }
+  }
+
+  options.max_sdf_jump = -1.0;
+  std::string error;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error, "mesh.max_sdf_jump = -1; must be >= 0");
 }
 
 TEST(MarchingCubes, FusedSceneMeshLiesOnTheSurface) {
