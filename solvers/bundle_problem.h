@@ -13,7 +13,7 @@
 // hand-written solvers use the analytic Jacobians, Ceres the autodiff
 // functors, over the same residuals.
 //
-// File format (WriteBundleProblem / ReadBundleProblem), all little-endian,
+// File format (Serialize / Deserialize), all little-endian,
 // doubles and floats as IEEE-754 bit patterns (so a round trip is
 // bit-exact):
 //   char[8]  magic "BNDLPROB"
