@@ -9,7 +9,8 @@ target_include_directories(bundlekit PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bundlekit PRIVATE BUNDLE_VERSION="${PROJECT_VERSION}")
 target_compile_options(bundlekit PRIVATE -Wall -Wextra -Wno-unused-parameter)
 bundle_own_precompiled_headers(bundlekit EXTRA <CLI/CLI.hpp>)
-target_link_libraries(bundlekit PRIVATE CLI11::CLI11 Ceres::ceres Bundle::bundling
+target_link_libraries(bundlekit PRIVATE CLI11::CLI11 Ceres::ceres
+  Bundle::controllers Bundle::bundling
   Bundle::util Bundle::geometry Bundle::synth Bundle::io Bundle::solvers
   Bundle::eval Bundle::correspondences Bundle::tracking Bundle::frames
   opencv_imgproc opencv_imgcodecs

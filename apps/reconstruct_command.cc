@@ -1,16 +1,13 @@
-// bundlekit reconstruct: the whole offline pipeline (DESIGN.md job 1) —
-// hierarchical bundling (libbundle/bundling), TSDF fusion and marching cubes
-// (libbundle/tsdf) — writing trajectory.txt, mesh.ply, report.json, report.html
-// and, with --save-problem, global_problem.bin (BundleProblem::Write).
-// Sharded: --chunks A:B runs the frame and chunk stages of chunks [A, B) into
-// a shard folder; --from-shards runs the rest from the shards of every chunk
-// (apps/shards.h); `bundlekit plan` prints the ranges.
+// bundlekit reconstruct: the whole offline pipeline (DESIGN.md job 1), run by
+// the library's ReconstructionController (libbundle/controllers) — writing
+// trajectory.txt, mesh.ply, report.json, report.html and, with --save-problem,
+// global_problem.bin (BundleProblem::Write). Sharded: --chunks A:B runs the
+// frame and chunk stages of chunks [A, B) into a shard folder; --from-shards
+// runs the rest from the shards of every chunk (apps/shards.h); `bundlekit
+// plan` prints the ranges.
 #include <cstdio>
 #include <iostream>
 #include <memory>
-#include <new>
-#include <optional>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -22,29 +19,21 @@
 #include "apps/reconstruct_report.h"
 #include "apps/sequence_options.h"
 #include "apps/shards.h"
-#include "apps/solver_config.h"
 #include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
-#include "libbundle/bundling/reconstruction.h"
-#include "libbundle/eval/mesh_eval.h"
-#include "libbundle/eval/trajectory_eval.h"
+#include "libbundle/controllers/reconstruction_controller.h"
 #include "libbundle/io/camera_presets.h"
 #include "libbundle/io/config.h"
 #include "libbundle/io/ply.h"
 #include "libbundle/io/sequence.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/synth/synthetic_sequence.h"
-#include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/interrupt.h"
-#include "libbundle/util/string_util.h"
-#include "libbundle/util/timer.h"
 
 namespace bundle {
 namespace {
-
-using Json = nlohmann::ordered_json;
 
 struct ReconstructArgs {
   std::string sequence;
@@ -62,28 +51,6 @@ struct ReconstructArgs {
   std::string chunks;   // --chunks A:B
   std::vector<std::string> from_shards;  // --from-shards SHARD...
 };
-
-Json StatsJson(const CorrespondenceStats& c) {
-  Json j;
-  j["pairs"] = c.num_pairs;
-  j["accepted_pairs"] = c.num_accepted;
-  j["removed_by_residual"] = c.num_removed_by_residual;
-  j["correspondences"] = {{"raw", c.counts.raw},
-                          {"kabsch", c.counts.kabsch},
-                          {"degenerate", c.counts.degenerate},
-                          {"surface_area", c.counts.surface_area},
-                          {"dense_verify", c.counts.dense_verify}};
-  Json rejected = Json::object();
-  for (const auto& [stage, n] : c.rejected_at) rejected[stage] = n;
-  j["rejected_pairs_at"] = rejected;
-  return j;
-}
-
-Json ErrorStatsJson(const ErrorStats& e) {
-  return {{"count", e.count},   {"rmse", e.rmse}, {"mean", e.mean},
-          {"median", e.median}, {"std", e.std},   {"min", e.min},
-          {"max", e.max}};
-}
 
 // Options from LoadCommandConfig (default.yaml, --config, --set), checked
 // before any work; *config_yaml is the effective config (every key).
@@ -126,6 +93,11 @@ StatusOr<std::unique_ptr<SequenceReader>> OpenRunSequence(
   return OpenSequence(args.sequence, args.sequence_options);
 }
 
+// report.json's and shard.json's name of the sequence.
+std::string SequenceName(const ReconstructArgs& args) {
+  return args.sequence.empty() ? "synthetic" : args.sequence;
+}
+
 // --strict: the first frame the reader failed to read fails the run.
 Status CheckStrict(const ReconstructArgs& args,
                    const InterruptibleReader& frames,
@@ -140,15 +112,16 @@ Status CheckStrict(const ReconstructArgs& args,
 // --chunks A:B: the frame and chunk stages of those chunks into the shard
 // folder args.out.
 Status RunShard(const ReconstructArgs& args, const InterruptibleReader& frames,
+                const ReconstructionController& controller,
                 const BundlingOptions& bundling, int num_frames,
-                const std::string& fingerprint, const BundlingRunOptions& run) {
+                const std::string& fingerprint) {
   const int num_chunks =
       static_cast<int>(PlanChunks(num_frames, bundling).size());
   StatusOr<std::pair<int, int>> range =
       ParseChunkRange(args.chunks, num_chunks);
   if (!range.ok()) return range.status();
-  StatusOr<std::vector<ChunkResult>> chunks = RunChunkStages(
-      frames, bundling, num_frames, range->first, range->second, run);
+  StatusOr<std::vector<ChunkResult>> chunks =
+      controller.RunChunks(frames, range->first, range->second);
   BUNDLE_RETURN_IF_ERROR(
       CheckInterrupt("during the chunk stages; the shard "
                      "was not written"));
@@ -160,8 +133,7 @@ Status RunShard(const ReconstructArgs& args, const InterruptibleReader& frames,
   shard.total_chunks = num_chunks;
   shard.first_chunk = range->first;
   shard.chunks = std::move(*chunks);
-  BUNDLE_RETURN_IF_ERROR(WriteShardFolder(
-      args.out, args.sequence.empty() ? "synthetic" : args.sequence, shard));
+  BUNDLE_RETURN_IF_ERROR(WriteShardFolder(args.out, SequenceName(args), shard));
   if (!args.quiet) {
     std::cout << "shard: chunks " << range->first << ":" << range->second
               << " of " << num_chunks << " in "
@@ -170,11 +142,129 @@ Status RunShard(const ReconstructArgs& args, const InterruptibleReader& frames,
   return Status::Ok();
 }
 
+ReconstructionOptions ControllerOptions(const ReconstructArgs& args,
+                                        const PipelineOptions& options) {
+  ReconstructionOptions controller;
+  controller.bundling = options.bundling;
+  controller.tsdf = options.tsdf;
+  controller.mesh = options.mesh;
+  controller.fuse = options.write_mesh;
+  controller.num_threads = args.threads;
+  controller.max_frames = args.frames;
+  controller.show_progress = !args.quiet;
+  return controller;
+}
+
+// What reconstruct does between the controller's stages: stops on a signal
+// or (--strict) a bad frame with a message naming what was written, writes
+// trajectory.txt (and global_problem.bin) before fusion and mesh.ply after
+// meshing, and puts back what trajectory.txt held before when a later stage
+// fails (fusion past the TSDF memory budget).
+class ReconstructOutputs : public ReconstructionObserver {
+ public:
+  ReconstructOutputs(const ReconstructArgs& args, InterruptibleReader* frames)
+      : args_(args), frames_(frames) {}
+
+  void BeforeStage(ReconstructionStage stage) override {
+    if (stage == ReconstructionStage::kFusion) frames_->Reset();
+  }
+
+  Status AfterStage(ReconstructionStage stage, const Status& status) override {
+    const bool failed = !status.ok() && status.code() != StatusCode::kCancelled;
+    switch (stage) {
+      case ReconstructionStage::kBundling:
+        BUNDLE_RETURN_IF_ERROR(
+            CheckStageInterrupt("bundling", *frames_,
+                                "nothing was written; files already in " +
+                                    args_.out + " are unchanged"));
+        BUNDLE_RETURN_IF_ERROR(status);
+        return CheckStrict(args_, *frames_, "nothing was written");
+      case ReconstructionStage::kFusion:
+        if (failed) return RunFailed(status);
+        return CheckStageInterrupt("fusion", *frames_,
+                                   "trajectory.txt is complete; mesh.ply and "
+                                   "the reports were not written");
+      case ReconstructionStage::kMeshing:
+        if (failed) return RunFailed(status);
+        return CheckInterrupt(
+            "during meshing; trajectory.txt is complete; mesh.ply and the "
+            "reports were not written");
+    }
+    return status;
+  }
+
+  Status OnBundled(const ReconstructionResult& result) override {
+    for (const FrameResult& f : result.bundling.frames) {
+      if (!f.valid && !args_.quiet) {
+        std::cerr << "bundlekit reconstruct: "
+                  << InvalidFrameLine(f.index, f.reason) << "\n";
+      }
+    }
+    // Written before fusion so that an interrupt there keeps it.
+    earlier_trajectory_ = ReadFileToString(TrajectoryPath());
+    BUNDLE_RETURN_IF_ERROR(
+        WriteTumTrajectory(TrajectoryPath(), result.estimate));
+    if (!args_.save_problem) return Status::Ok();
+    return result.bundling.global_problem.Write(
+        JoinPath(args_.out, "global_problem.bin"));
+  }
+
+  Status OnMeshed(const ReconstructionResult& result,
+                  const TsdfVolume& volume) override {
+    BUNDLE_RETURN_IF_ERROR(
+        WritePly(JoinPath(args_.out, "mesh.ply"), result.mesh));
+    views_ =
+        RenderReconstructionViews(volume, frames_->info().camera,
+                                  result.bundling.frames, 3, args_.threads);
+    return Status::Ok();
+  }
+
+  // Ray casts of the volume for report.html (empty without fusion).
+  const std::vector<ReportImage>& views() const { return views_; }
+
+ private:
+  std::string TrajectoryPath() const {
+    return JoinPath(args_.out, "trajectory.txt");
+  }
+
+  // `failure` with trajectory.txt put back as the earlier run left it (or
+  // removed when there was none).
+  Status RunFailed(const Status& failure) const {
+    std::string undo;
+    if (earlier_trajectory_.ok()) {
+      const Status restored =
+          WriteFileAtomically(TrajectoryPath(), *earlier_trajectory_);
+      undo = restored.ok() ? "; trajectory.txt was restored to the earlier "
+                             "run's"
+                           : "; " + restored.message();
+    } else {
+      std::remove(TrajectoryPath().c_str());
+      undo = "; nothing was written";
+    }
+    return Status(failure.code(), failure.message() + undo);
+  }
+
+  const ReconstructArgs& args_;
+  InterruptibleReader* frames_;
+  StatusOr<std::string> earlier_trajectory_ = NotFound("not read yet");
+  std::vector<ReportImage> views_;
+};
+
+void PrintEvaluation(const ReconstructionEvaluation& eval) {
+  if (eval.ate) {
+    std::cout << "ATE RMSE " << eval.ate->translation.rmse * 100.0
+              << " cm over " << eval.ate->translation.count << " frames\n";
+  }
+  if (eval.mesh) {
+    std::cout << "mesh accuracy mean " << eval.mesh->accuracy.mean * 100.0
+              << " cm, completeness " << eval.mesh->completeness << "\n";
+  }
+}
+
 Status RunReconstruct(const ReconstructArgs& args) {
-  Timer total;
   PipelineOptions options;
-  std::string config_yaml;
-  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options, &config_yaml));
+  ReconstructionInput input;
+  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options, &input.config_yaml));
   if (!args.chunks.empty() && !args.from_shards.empty()) {
     return InvalidArgument(
         "--chunks and --from-shards exclude each other (a shard run writes "
@@ -184,294 +274,46 @@ Status RunReconstruct(const ReconstructArgs& args) {
   StatusOr<std::unique_ptr<SequenceReader>> opened =
       OpenRunSequence(args, options, &synthetic);
   if (!opened.ok()) return opened.status();
-  std::unique_ptr<SequenceReader> reader = std::move(*opened);
-  BundlingRunOptions run;
-  run.max_frames = args.frames;
-  run.show_progress = !args.quiet;
-  StatusOr<int> num_frames = NumBundlingFrames(*reader, run);
+  const SequenceReader& reader = **opened;
+  StatusOr<int> num_frames = NumBundlingFrames(reader, {args.frames, false});
   if (!num_frames.ok()) return num_frames.status();
   const std::string fingerprint =
-      ShardFingerprint(*reader, *num_frames, config_yaml);
+      ShardFingerprint(reader, *num_frames, input.config_yaml);
   // Shards are read and checked before anything is written.
-  std::optional<std::vector<ChunkResult>> shard_chunks;
   if (!args.from_shards.empty()) {
     StatusOr<std::vector<ChunkResult>> read = ReadShards(
         args.from_shards, fingerprint,
         static_cast<int>(PlanChunks(*num_frames, options.bundling).size()));
     if (!read.ok()) return read.status();
-    shard_chunks = std::move(*read);
+    input.chunks = std::move(*read);
   }
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
   // SIGINT/SIGTERM stop the run at the next frame or stage (interrupt.h);
   // outputs already written stay complete, the others untouched.
   InstallInterruptHandlers();
-  InterruptibleReader frames(reader.get());
+  InterruptibleReader frames(&reader);
+  const ReconstructionController controller(ControllerOptions(args, options));
   if (!args.chunks.empty()) {
-    return RunShard(args, frames, options.bundling, *num_frames, fingerprint,
-                    run);
+    return RunShard(args, frames, controller, options.bundling, *num_frames,
+                    fingerprint);
   }
-  StatusOr<BundlingResult> bundled =
-      shard_chunks ? BundleChunks(frames, options.bundling, *num_frames,
-                                  std::move(*shard_chunks))
-                   : RunBundling(frames, options.bundling, run);
-  BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
-      "bundling", frames,
-      "nothing was written; files already in " + args.out + " are unchanged"));
-  if (!bundled.ok()) return bundled.status();
-  BUNDLE_RETURN_IF_ERROR(CheckStrict(args, frames, "nothing was written"));
-  const BundlingResult& result = *bundled;
-  if (result.num_invalid_frames == static_cast<int>(result.frames.size())) {
-    // A run without a single pose has failed: say why, write nothing.
-    std::string why;
-    for (size_t k = 0; k < result.frames.size() && k < 3; ++k) {
-      why += "; frame " + std::to_string(result.frames[k].index) + ": " +
-             result.frames[k].reason;
-    }
-    if (result.frames.size() > 3) why += "; ...";
-    return DataError("no frame got a pose (" +
-                     std::to_string(result.frames.size()) + " frames)" + why +
-                     "; nothing was written");
-  }
-
-  Trajectory estimate;
-  Trajectory ground_truth;
-  for (const FrameResult& f : result.frames) {
-    StampedPose p;
-    p.timestamp = f.timestamp;
-    p.valid = f.valid;
-    p.world_from_cam = f.valid ? f.world_from_cam : Pose3d::Identity();
-    estimate.push_back(p);
-    const FrameInfo& info = reader->Frame(f.index);
-    if (info.world_from_cam_gt) {
-      ground_truth.push_back({info.timestamp, *info.world_from_cam_gt, true});
-    }
-    if (!f.valid && !args.quiet) {
-      std::cerr << "bundlekit reconstruct: "
-                << InvalidFrameLine(f.index, f.reason) << "\n";
-    }
-  }
-  // trajectory.txt is written before fusion so that an interrupt there keeps
-  // it; a run that fails later (fusion past the TSDF memory budget) must not
-  // leave it behind: run_failed puts back what the folder held before.
-  const std::string trajectory_path = JoinPath(args.out, "trajectory.txt");
-  const StatusOr<std::string> earlier_trajectory =
-      ReadFileToString(trajectory_path);
-  const auto run_failed = [&](const Status& failure) -> Status {
-    if (failure.code() == StatusCode::kCancelled) return failure;
-    std::string undo;
-    if (earlier_trajectory.ok()) {
-      const Status restored =
-          WriteFileAtomically(trajectory_path, *earlier_trajectory);
-      undo = restored.ok() ? "; trajectory.txt was restored to the earlier "
-                             "run's"
-                           : "; " + restored.message();
-    } else {
-      std::remove(trajectory_path.c_str());
-      undo = "; nothing was written";
-    }
-    return Status(failure.code(), failure.message() + undo);
-  };
-  BUNDLE_RETURN_IF_ERROR(WriteTumTrajectory(trajectory_path, estimate));
-  if (args.save_problem) {
-    BUNDLE_RETURN_IF_ERROR(
-        result.global_problem.Write(JoinPath(args.out, "global_problem.bin")));
-  }
-
-  Json report;
-  report["sequence"] = args.sequence.empty() ? "synthetic" : args.sequence;
-  report["format"] = reader->info().format;
-  report["camera"] = reader->info().camera.name;
-  report["frames"] = static_cast<int>(result.frames.size());
-  report["invalid_frames"] = result.num_invalid_frames;
-
-  // --- TSDF and mesh
-  Json fusion = Json::object();
-  TriangleMesh mesh;
-  std::vector<ReportImage> views;  // ray casts for report.html
-  double tsdf_s = 0.0, mesh_s = 0.0;
-  if (options.write_mesh) {
-    TsdfVolume volume(options.tsdf);
-    FusionSummary fused;
-    frames.Reset();
-    Status fusion_status;
-    StatusOr<TriangleMesh> extracted = TriangleMesh();
-    Timer mesh_timer;
-    try {
-      fusion_status =
-          FuseFrames(frames, result.frames, options.bundling.front_end.frames,
-                     args.threads, !args.quiet, &volume, &fused);
-      mesh_timer.Restart();
-      if (fusion_status.ok() && InterruptSignal() == 0) {
-        extracted = ExtractMesh(volume, options.mesh);
-      }
-    } catch (const std::bad_alloc&) {
-      std::ostringstream out;
-      out << "fusion: out of memory (std::bad_alloc) with "
-          << volume.num_blocks() << " TSDF blocks at tsdf.voxel_size = "
-          << FormatDouble(options.tsdf.voxel_size)
-          << " m; use a coarser tsdf.voxel_size or a smaller "
-             "tsdf.max_memory_mb";
-      fusion_status = InternalError(out.str());
-    }
-    if (!fusion_status.ok() && fusion_status.code() != StatusCode::kCancelled) {
-      return run_failed(fusion_status);
-    }
-    BUNDLE_RETURN_IF_ERROR(CheckStageInterrupt(
-        "fusion", frames,
-        "trajectory.txt is complete; mesh.ply and the reports were not "
-        "written"));
-    tsdf_s = fused.seconds;
-    if (!extracted.ok() &&
-        extracted.status().code() != StatusCode::kCancelled) {
-      return run_failed(extracted.status());
-    }
-    BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
-        "during meshing; trajectory.txt is complete; mesh.ply and the reports "
-        "were not written"));
-    mesh = std::move(*extracted);
-    BUNDLE_RETURN_IF_ERROR(WritePly(JoinPath(args.out, "mesh.ply"), mesh));
-    mesh_s = mesh_timer.ElapsedSeconds();
-    views = RenderReconstructionViews(volume, reader->info().camera,
-                                      result.frames, 3, args.threads);
-    fusion["integrated_frames"] = fused.num_integrated;
-    fusion["skipped_invalid"] = fused.num_skipped_invalid;
-    fusion["depth_time_compensated"] = fused.num_depth_time_compensated;
-    fusion["failures"] = fused.failures;
-    fusion["blocks"] = fused.stats.num_blocks;
-    fusion["bytes"] = fused.stats.bytes;
-    fusion["vertices"] = mesh.vertices.size();
-    fusion["faces"] = mesh.faces.size();
-  }
-
-  // --- evaluation
-  Json eval = Json::object();
-  if (ground_truth.size() >= 2 &&
-      result.num_invalid_frames < static_cast<int>(result.frames.size())) {
-    StatusOr<AteResult> ate = ComputeAte(ground_truth, estimate);
-    if (ate.ok()) eval["ate"] = ErrorStatsJson(ate->translation);
-    RpeOptions rpe_options;
-    rpe_options.unit = RpeUnit::kFrames;
-    StatusOr<RpeResult> rpe = ComputeRpe(ground_truth, estimate, rpe_options);
-    if (rpe.ok()) {
-      eval["rpe_per_frame"] = {
-          {"translation_m", ErrorStatsJson(rpe->translation)},
-          {"rotation_deg", ErrorStatsJson(rpe->rotation)}};
-    }
-    if (ate.ok() && !args.quiet) {
-      std::cout << "ATE RMSE " << ate->translation.rmse * 100.0 << " cm over "
-                << ate->translation.count << " frames\n";
-    }
-    if (synthetic != nullptr && ate.ok() && !mesh.vertices.empty()) {
-      // The estimate's world is its first frame's camera; the GT mesh is in
-      // the scene's: map the mesh with the alignment of the views.
-      StatusOr<MeshEvalResult> m =
-          EvaluateMesh(AlignMesh(mesh, ate->gt_from_est_views),
-                       synthetic->GtMesh(), MeshEvalOptions());
-      if (m.ok()) {
-        eval["mesh_accuracy_m"] = ErrorStatsJson(m->accuracy);
-        eval["mesh_completeness"] = m->completeness;
-        eval["mesh_f_score"] = m->f_score;
-        if (!args.quiet) {
-          std::cout << "mesh accuracy mean " << m->accuracy.mean * 100.0
-                    << " cm, completeness " << m->completeness << "\n";
-        }
-      }
-    }
-  }
-  report["evaluation"] = eval;
-
-  Json times;
-  times["features_s"] = result.times.features_s;
-  times["local_matching_s"] = result.times.local_matching_s;
-  times["local_solve_s"] = result.times.local_solve_s;
-  times["global_matching_s"] = result.times.global_matching_s;
-  times["global_solve_s"] = result.times.global_solve_s;
-  times["refine_s"] = result.times.refine_s;
-  times["bundling_s"] = result.times.total_s;
-  times["tsdf_s"] = tsdf_s;
-  times["mesh_s"] = mesh_s;
-  times["total_s"] = total.ElapsedSeconds();
-  report["times"] = times;
-  report["fps"] = result.frames.size() / std::max(1e-9, total.ElapsedSeconds());
-
-  Json chunks = Json::array();
-  CorrespondenceStats local_total;
-  for (const ChunkSummary& c : result.chunks) {
-    Json j;
-    j["index"] = c.index;
-    j["frames"] = {c.first_frame, c.last_frame};
-    j["keyframe"] = c.keyframe;
-    j["valid_frames"] = c.num_valid_frames;
-    j["keyframe_features"] = c.num_keyframe_features;
-    j["solution"] = c.solution;
-    j["icp_fallback_frames"] = c.num_icp_fallback;
-    if (!c.message.empty()) j["message"] = c.message;
-    j["max_residual_m"] = c.max_residual;
-    j["correspondences"] = StatsJson(c.correspondences);
-    Json solves = Json::array();
-    for (const SolverSummary& s : c.solves)
-      solves.push_back(SolverSummaryJson(s, false));
-    j["solves"] = solves;
-    chunks.push_back(j);
-    local_total.Add(c.correspondences);
-  }
-  report["local"] = {{"chunks", static_cast<int>(result.chunks.size())},
-                     {"correspondences", StatsJson(local_total)}};
-  auto level_json = [](const LevelSummary& l) {
-    Json j;
-    j["poses"] = l.num_poses;
-    j["sparse_correspondences"] = l.num_sparse;
-    j["dense_pairs"] = l.num_dense_pairs;
-    j["max_residual_m"] = l.max_residual;
-    j["applied"] = l.applied;
-    if (!l.message.empty()) j["message"] = l.message;
-    j["correspondences"] = StatsJson(l.correspondences);
-    Json solves = Json::array();
-    for (const SolverSummary& s : l.solves)
-      solves.push_back(SolverSummaryJson(s, false));
-    j["solves"] = solves;
-    if (!l.term_weights.empty()) {
-      Json estimates = Json::array();
-      for (const TermWeightEstimate& e : l.term_weights) {
-        const TermSigmas& s = e.sigmas;
-        estimates.push_back(
-            {{"sigma",
-              {{"sparse", s.sparse}, {"depth_m", s.depth}, {"color", s.color}}},
-             {"rms",
-              {{"sparse", s.sparse_rms},
-               {"depth_m", s.depth_rms},
-               {"color", s.color_rms}}},
-             {"rows",
-              {{"sparse", s.sparse_rows},
-               {"depth", s.depth_rows},
-               {"color", s.color_rows}}},
-             {"weight",
-              {{"sparse", e.sparse_weight},
-               {"depth", e.depth_weight},
-               {"color", e.color_weight}}}});
-      }
-      j["term_weights"] = estimates;
-    }
-    return j;
-  };
-  report["global"] = level_json(result.global);
-  report["refine"] = level_json(result.refine);
-  report["chunks"] = chunks;
-  Json invalid = Json::array();
-  for (const FrameResult& f : result.frames) {
-    if (!f.valid) invalid.push_back({{"frame", f.index}, {"reason", f.reason}});
-  }
-  report["invalid"] = invalid;
-  report["fusion"] = fusion;
-  // Every key of the run's effective config (`bundlekit config --dump`).
-  report["config"] = config_yaml;
+  input.sequence_name = SequenceName(args);
+  const TriangleMesh gt_mesh = synthetic ? synthetic->GtMesh() : TriangleMesh();
+  if (synthetic != nullptr) input.gt_mesh = &gt_mesh;
+  ReconstructOutputs outputs(args, &frames);
+  StatusOr<ReconstructionResult> result =
+      controller.Run(frames, std::move(input), &outputs);
+  if (!result.ok()) return result.status();
+  if (!args.quiet) PrintEvaluation(result->evaluation);
   BUNDLE_RETURN_IF_ERROR(CheckInterrupt(
       "during evaluation; trajectory.txt and mesh.ply are complete; the "
       "reports were not written"));
+  const nlohmann::ordered_json report = result->ToJson();
   BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "report.json"),
                                              report.dump(2) + "\n"));
   return WriteReconstructReport(JoinPath(args.out, "report.html"), report,
-                                result, ground_truth, estimate, views);
+                                result->bundling, result->ground_truth,
+                                result->estimate, outputs.views());
 }
 
 }  // namespace

@@ -66,38 +66,6 @@ StatusOr<SolverConfig> LoadSolverConfig(
   return result;
 }
 
-nlohmann::ordered_json SolverSummaryJson(const SolverSummary& s,
-                                         bool per_iteration) {
-  nlohmann::ordered_json j;
-  j["solver"] = s.solver;
-  j["termination"] = TerminationTypeName(s.termination);
-  j["message"] = s.message;
-  j["iterations"] = s.iterations;
-  j["linear_iterations"] = s.total_linear_iterations;
-  j["initial_cost"] = s.initial_cost;
-  j["final_cost"] = s.final_cost;
-  j["non_finite_steps"] = s.num_non_finite_steps;
-  j["time_s"] = s.total_time_s;
-  if (per_iteration) {
-    nlohmann::ordered_json iterations = nlohmann::ordered_json::array();
-    for (const IterationSummary& it : s.per_iteration) {
-      nlohmann::ordered_json i;
-      i["iteration"] = it.iteration;
-      i["cost"] = it.cost;
-      i["gradient_max_norm"] = it.gradient_max_norm;
-      i["step_norm"] = it.step_norm;
-      i["accepted"] = it.step_accepted;
-      i["linear_iterations"] = it.linear_iterations;
-      i["lambda"] = it.lambda;
-      i["time_s"] = it.time_s;
-      i["cumulative_time_s"] = it.cumulative_time_s;
-      iterations.push_back(i);
-    }
-    j["per_iteration"] = iterations;
-  }
-  return j;
-}
-
 ChartSeries ConvergenceSeries(const std::string& name,
                               const SolverSummary& summary, bool by_time) {
   ChartSeries series;

@@ -1,5 +1,6 @@
 // Solver config files (configs/solvers/*.yaml) of `bundlekit solve` and
-// `bundlekit compare`, and what both write about a solve.
+// `bundlekit compare`, and what both write about a solve (SolverSummaryJson:
+// libbundle/controllers/report_json.h).
 //
 // A solver config holds
 // - solver.<key>: every key of SolverOptions' field list
@@ -18,8 +19,7 @@
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
+#include "libbundle/controllers/report_json.h"
 #include "libbundle/eval/svg_chart.h"
 #include "libbundle/util/status.h"
 #include "solvers/solver_options.h"
@@ -46,13 +46,6 @@ struct SolverConfig {
 // neither a file nor an embedded config has that path.
 StatusOr<SolverConfig> LoadSolverConfig(
     const std::string& path, const std::vector<std::string>& overrides = {});
-
-// The summary as JSON: solver, termination, message, iterations, linear
-// iterations, initial/final cost, time and, with per_iteration, one object
-// per iteration (iteration, cost, gradient_max_norm, step_norm, accepted,
-// linear_iterations, lambda, time_s, cumulative_time_s).
-nlohmann::ordered_json SolverSummaryJson(const SolverSummary& summary,
-                                         bool per_iteration);
 
 // Cost against iteration number (by_time = false) or cumulative time in
 // seconds (by_time = true), one point per accepted iteration record
