@@ -173,17 +173,13 @@ TEST_F(ReconstructionControllerTest, PrecomputedChunksGiveTheSamePoses) {
   EXPECT_TRUE(result->ToJson()["fusion"].empty());
 }
 
-TEST_F(ReconstructionControllerTest, TheObserverStopsTheRun) {
-  StatusOr<std::vector<ChunkResult>> chunks = RunChunkStages(
-      *sequence_, SmallOptions().bundling, kFrames, 0, 2, {0, false});
-  ASSERT_TRUE(chunks.ok()) << chunks.status().message();
-  ReconstructionInput input;
-  input.chunks = std::move(*chunks);
+TEST(ReconstructionController, TheObserverStopsTheRun) {
+  const std::unique_ptr<SyntheticSequence> sequence =
+      testing::SmallSyntheticSequence(5);
   RecordingObserver observer;
   observer.stop = DataError("stop here");
   StatusOr<ReconstructionResult> result =
-      ReconstructionController(SmallOptions())
-          .Run(*sequence_, std::move(input), &observer);
+      ReconstructionController(SmallOptions()).Run(*sequence, {}, &observer);
   ASSERT_FALSE(result.ok());
   EXPECT_EQ(result.status().message(), "stop here");
   const std::vector<std::string> expected = {"before bundling",
