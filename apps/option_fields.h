@@ -169,6 +169,18 @@ void VisitFields(FrameOptions& o, V& v) {
         s.Field("min_ray_normal_cos", &t.min_ray_normal_cos,
                 "keypoints: tangent-plane relift only above this ray/normal "
                 "cosine");
+        s.Field("offset_correction_s", &t.offset_correction_s,
+                "s; added to every depth_timestamp - timestamp (the stamps' "
+                "error)");
+        s.Field("estimate_offset", &t.estimate_offset,
+                "estimate the correction from a pilot over a few chunks and "
+                "apply it where the data supports it (bundler)");
+        s.Field("estimate_max_correction_s", &t.estimate_max_correction_s,
+                "s; the pilot's grid reaches this far either side");
+        s.Field("estimate_step_s", &t.estimate_step_s,
+                "s; spacing of the pilot's grid");
+        s.Field("estimate_pilot_chunks", &t.estimate_pilot_chunks,
+                "evenly spaced chunks the pilot matches (all if fewer)");
       });
 }
 
@@ -524,6 +536,10 @@ void VisitFields(PipelineOptions& p, TrackerOptions& t, V& v) {
                        "simulated depth/colour noise");
               s.Field("seed", &o.seed, "noise seed");
               s.Field("fps", &o.fps, "frames per second");
+              s.Field("depth_time_offset_s", &o.depth_time_offset_s,
+                      "s; depth taken after colour (the truth)");
+              s.Field("depth_stamp_offset_s", &o.depth_stamp_offset_s,
+                      "s; added to the depth stamps (a clock off by this)");
             });
 }
 

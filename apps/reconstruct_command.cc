@@ -126,6 +126,25 @@ StatusOr<std::unique_ptr<SequenceReader>> OpenRunSequence(
   return OpenSequence(args.sequence, args.sequence_options);
 }
 
+// report.json's depth_timing block (bundling/depth_offset.h), milliseconds.
+Json DepthTimingJson(const DepthOffsetEstimate& e) {
+  Json j;
+  j["stamped_offset_ms"] = 1e3 * e.stamped_offset_s;
+  j["configured_correction_ms"] = 1e3 * e.configured_correction_s;
+  j["estimated"] = e.estimated;
+  if (e.estimated) {
+    j["estimated_correction_ms"] = 1e3 * e.estimated_correction_s;
+    j["standard_error_ms"] = 1e3 * e.standard_error_s;
+    j["cost_drop"] = e.cost_drop;
+  }
+  j["applied"] = e.applied;
+  j["applied_correction_ms"] = 1e3 * e.applied_correction_s;
+  j["pilot_chunks"] = e.num_pilot_chunks;
+  j["pilot_s"] = e.seconds;
+  j["reason"] = e.reason;
+  return j;
+}
+
 // --strict: the first frame the reader failed to read fails the run.
 Status CheckStrict(const ReconstructArgs& args,
                    const InterruptibleReader& frames,
@@ -220,6 +239,13 @@ Status RunReconstruct(const ReconstructArgs& args) {
   if (!bundled.ok()) return bundled.status();
   BUNDLE_RETURN_IF_ERROR(CheckStrict(args, frames, "nothing was written"));
   const BundlingResult& result = *bundled;
+  if (!args.quiet) {
+    const DepthOffsetEstimate& e = result.depth_timing;
+    std::cout << "depth timing: stamped offset "
+              << FormatDouble(1e3 * e.stamped_offset_s, 3) << " ms, correction "
+              << FormatDouble(1e3 * e.applied_correction_s, 3) << " ms ("
+              << e.reason << ")\n";
+  }
   if (result.num_invalid_frames == static_cast<int>(result.frames.size())) {
     // A run without a single pose has failed: say why, write nothing.
     std::string why;
@@ -283,6 +309,7 @@ Status RunReconstruct(const ReconstructArgs& args) {
   report["camera"] = reader->info().camera.name;
   report["frames"] = static_cast<int>(result.frames.size());
   report["invalid_frames"] = result.num_invalid_frames;
+  report["depth_timing"] = DepthTimingJson(result.depth_timing);
 
   // --- TSDF and mesh
   Json fusion = Json::object();
@@ -297,9 +324,12 @@ Status RunReconstruct(const ReconstructArgs& args) {
     StatusOr<TriangleMesh> extracted = TriangleMesh();
     Timer mesh_timer;
     try {
-      fusion_status =
-          FuseFrames(frames, result.frames, options.bundling.front_end.frames,
-                     args.threads, !args.quiet, &volume, &fused);
+      // The fusion places each depth image with the bundler's correction.
+      FrameOptions frame_options = options.bundling.front_end.frames;
+      frame_options.depth_timing.offset_correction_s =
+          result.depth_timing.applied_correction_s;
+      fusion_status = FuseFrames(frames, result.frames, frame_options,
+                                 args.threads, !args.quiet, &volume, &fused);
       mesh_timer.Restart();
       if (fusion_status.ok() && InterruptSignal() == 0) {
         extracted = ExtractMesh(volume, options.mesh);

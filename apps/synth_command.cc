@@ -24,6 +24,8 @@ struct SynthArgs {
   std::string camera = "primesense_default";
   int motion_blur = 1;
   std::string speed = "fast";
+  double depth_offset_s = SyntheticSequenceOptions().depth_time_offset_s;
+  double depth_stamp_offset_s = 0.0;
   bool no_mesh = false;
   int threads = 0;
   bool quiet = false;
@@ -55,6 +57,8 @@ Status RunSynth(const SynthArgs& args) {
                            "'; must be one of fast, handheld");
   }
   options.num_frames = args.frames;
+  options.depth_time_offset_s = args.depth_offset_s;
+  options.depth_stamp_offset_s = args.depth_stamp_offset_s;
   options.seed = args.seed;
   options.num_threads = args.threads;
 
@@ -121,6 +125,14 @@ void AddSynthCommand(CLI::App* app, int* exit_code) {
       ->capture_default_str();
   sub->add_option("--motion-blur", args->motion_blur,
                   "Colour sub-frame samples (1 = no motion blur)")
+      ->capture_default_str();
+  sub->add_option("--depth-offset", args->depth_offset_s,
+                  "Seconds the depth is taken after the colour (the truth; "
+                  "synth.depth_time_offset_s)")
+      ->capture_default_str();
+  sub->add_option("--depth-stamp-offset", args->depth_stamp_offset_s,
+                  "Seconds added to the written depth stamps (a depth clock "
+                  "off by a constant; synth.depth_stamp_offset_s)")
       ->capture_default_str();
   sub->add_flag("--no-mesh", args->no_mesh, "Skip gt_mesh.ply");
   AddThreadsOption(sub, &args->threads, "Threads (0 = all)");

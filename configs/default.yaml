@@ -30,6 +30,11 @@ frames:
     max_neighbor_dt_s: 0.25     # s; motion only from neighbour poses this close in time
     max_depth_jump: 0.1         # m per m; dense warp blends depth only below this jump
     min_ray_normal_cos: 0.3     # keypoints: tangent-plane relift only above this ray/normal cosine
+    offset_correction_s: 0.0    # s; added to every depth_timestamp - timestamp (the stamps' error)
+    estimate_offset: true       # estimate the correction from a pilot over a few chunks and apply it where the data supports it (bundler)
+    estimate_max_correction_s: 0.02  # s; the pilot's grid reaches this far either side
+    estimate_step_s: 0.002      # s; spacing of the pilot's grid
+    estimate_pilot_chunks: 6    # evenly spaced chunks the pilot matches (all if fewer)
 
 # --- Front end: keypoints (FeatureOptions)
 features:
@@ -376,3 +381,5 @@ synth:
   sensor: kinect                # simulated depth/colour noise
   seed: 0                       # noise seed
   fps: 30.0                     # frames per second
+  depth_time_offset_s: 0.006    # s; depth taken after colour (the truth)
+  depth_stamp_offset_s: 0.0     # s; added to the depth stamps (a clock off by this)

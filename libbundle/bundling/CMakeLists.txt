@@ -4,7 +4,7 @@
 bundle_add_library(NAME bundling
   SOURCES bundling_options.cc bundling_summary.cc level_solve.cc
     internal/frame_links.cc frame_stage.cc keyframe_merge.cc chunk_stage.cc
-    global_stage.cc propagation.cc refinement_stage.cc chunk_shard.cc
+    depth_offset.cc global_stage.cc propagation.cc refinement_stage.cc chunk_shard.cc
     bundler.cc
     reconstruction.cc
   PUBLIC_DEPS Bundle::correspondences Bundle::solvers Bundle::tsdf Bundle::io

@@ -5,6 +5,7 @@
 #include <optional>
 #include <utility>
 
+#include "libbundle/bundling/depth_offset.h"
 #include "libbundle/bundling/frame_stage.h"
 #include "libbundle/bundling/global_stage.h"
 #include "libbundle/bundling/propagation.h"
@@ -86,6 +87,28 @@ void FinishFrames(const std::vector<std::optional<Pose3d>>& poses,
   }
 }
 
+// RunChunkStages with the depth-offset correction already in `options`.
+StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames, int first_chunk, int end_chunk,
+    const BundlingRunOptions& run);
+
+// BundleChunks with the depth-offset correction already in `options`.
+StatusOr<BundlingResult> BundleChunksCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    const DepthOffsetEstimate& estimate, int num_frames,
+    std::vector<ChunkResult> chunks);
+
+// The pilot of depth_offset.h and `options` with its correction.
+StatusOr<std::pair<BundlingOptions, DepthOffsetEstimate>> CorrectDepthOffset(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames) {
+  StatusOr<DepthOffsetEstimate> estimate = EstimateDepthOffset(
+      reader, options, num_frames, ResolveNumThreads(options.num_threads));
+  if (!estimate.ok()) return estimate.status();
+  return std::make_pair(WithDepthOffset(options, *estimate), *estimate);
+}
+
 }  // namespace
 
 StatusOr<int> NumBundlingFrames(const SequenceReader& reader,
@@ -102,6 +125,18 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
     const BundlingRunOptions& run) {
   std::string error;
   if (!options.Validate(&error)) return InvalidArgument(error);
+  auto corrected = CorrectDepthOffset(reader, options, num_frames);
+  if (!corrected.ok()) return corrected.status();
+  return RunChunkStagesCorrected(reader, corrected->first, num_frames,
+                                 first_chunk, end_chunk, run);
+}
+
+namespace {
+
+StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames, int first_chunk, int end_chunk,
+    const BundlingRunOptions& run) {
   const std::vector<ChunkRange> plan = PlanChunks(num_frames, options);
   const int num_chunks = static_cast<int>(plan.size());
   if (first_chunk < 0 || end_chunk > num_chunks || first_chunk >= end_chunk) {
@@ -143,6 +178,8 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
   return chunks;
 }
 
+}  // namespace
+
 StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
                                       const BundlingOptions& options,
                                       int num_frames,
@@ -151,9 +188,24 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   if (!options.Validate(&error)) return InvalidArgument(error);
   BUNDLE_RETURN_IF_ERROR(
       CheckChunksMatchPlan(chunks, PlanChunks(num_frames, options)));
+  auto corrected = CorrectDepthOffset(reader, options, num_frames);
+  if (!corrected.ok()) return corrected.status();
+  return BundleChunksCorrected(reader, corrected->first, corrected->second,
+                               num_frames, std::move(chunks));
+}
+
+namespace {
+
+StatusOr<BundlingResult> BundleChunksCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    const DepthOffsetEstimate& estimate, int num_frames,
+    std::vector<ChunkResult> chunks) {
+  BUNDLE_RETURN_IF_ERROR(
+      CheckChunksMatchPlan(chunks, PlanChunks(num_frames, options)));
   const int threads = ResolveNumThreads(options.num_threads);
   Timer total_timer;
   BundlingResult result;
+  result.depth_timing = estimate;
   result.frames.resize(num_frames);
   for (int i = 0; i < num_frames; ++i) {
     result.frames[i].index = i;
@@ -188,6 +240,8 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   return result;
 }
 
+}  // namespace
+
 StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
                                      const BundlingOptions& options,
                                      const BundlingRunOptions& run) {
@@ -196,14 +250,18 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   StatusOr<int> num_frames = NumBundlingFrames(reader, run);
   if (!num_frames.ok()) return num_frames.status();
   Timer timer;
+  auto corrected = CorrectDepthOffset(reader, options, *num_frames);
+  if (!corrected.ok()) return corrected.status();
+  const BundlingOptions& corrected_options = corrected->first;
   const int num_chunks =
-      static_cast<int>(PlanChunks(*num_frames, options).size());
-  StatusOr<std::vector<ChunkResult>> chunks =
-      RunChunkStages(reader, options, *num_frames, 0, num_chunks, run);
+      static_cast<int>(PlanChunks(*num_frames, corrected_options).size());
+  StatusOr<std::vector<ChunkResult>> chunks = RunChunkStagesCorrected(
+      reader, corrected_options, *num_frames, 0, num_chunks, run);
   if (!chunks.ok()) return chunks.status();
   const double chunk_s = timer.ElapsedSeconds();
   StatusOr<BundlingResult> result =
-      BundleChunks(reader, options, *num_frames, std::move(*chunks));
+      BundleChunksCorrected(reader, corrected_options, corrected->second,
+                            *num_frames, std::move(*chunks));
   if (result.ok()) result->times.total_s += chunk_s;
   return result;
 }

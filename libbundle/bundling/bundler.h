@@ -41,6 +41,7 @@ struct BundlingResult {
   LevelSummary global;
   LevelSummary refine;
   BundlingTimes times;
+  DepthOffsetEstimate depth_timing;  // frames.depth_timing.estimate_offset
   // The global problem over the keyframes as last solved (poses optimised).
   BundleProblem global_problem;
   // Its poses before the first global solve (the chained keyframe poses), and

@@ -87,6 +87,29 @@ struct BundlingTimes {
   double total_s = 0.0;
 };
 
+// What the depth-offset pilot found and did (depth_offset.h; report.json's
+// depth_timing block).
+struct DepthOffsetEstimate {
+  double stamped_offset_s = 0.0;  // median depth_timestamp - timestamp
+  // The configured offset_correction_s and the estimate (seconds); the
+  // estimate is meaningful when `estimated`.
+  double configured_correction_s = 0.0;
+  double estimated_correction_s = 0.0;
+  double standard_error_s = 0.0;  // of the estimate (chunk spread)
+  // The correction every stage uses (configured + estimate when applied).
+  double applied_correction_s = 0.0;
+  bool estimated = false;  // the pilot ran and found a minimum
+  bool applied = false;
+  // Relative cost drop at the estimate against the configured correction.
+  double cost_drop = 0.0;
+  int num_pilot_chunks = 0;
+  // The summed cost curve: cost[i] at correction corrections_s[i].
+  std::vector<double> corrections_s;
+  std::vector<double> cost;
+  std::string reason;    // why applied or not, with numbers
+  double seconds = 0.0;  // the pilot's wall time
+};
+
 }  // namespace bundle
 
 #endif  // LIBBUNDLE_BUNDLING_BUNDLING_SUMMARY_H_

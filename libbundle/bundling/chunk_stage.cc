@@ -6,6 +6,7 @@
 #include <set>
 #include <utility>
 
+#include "libbundle/bundling/depth_offset.h"
 #include "libbundle/bundling/internal/frame_links.h"
 #include "libbundle/bundling/keyframe_merge.h"
 #include "libbundle/bundling/level_solve.h"
@@ -96,6 +97,18 @@ class ChunkRun {
     }
     result_.times.solve_s = timer.ElapsedSeconds();
     return std::move(result_);
+  }
+
+  // Steps 1-2, then the cost of each correction (depth_offset.h).
+  StatusOr<std::vector<double>> OffsetCosts(
+      const std::vector<double>& corrections) {
+    if (Status s = Match(); !s.ok()) return s;
+    Chain();
+    std::vector<const PairCorrespondences*> pairs;
+    for (const auto& entry : accepted_) pairs.push_back(entry.second);
+    return DepthOffsetCosts(frames_, chained_, pairs,
+                            options_.front_end.frames.depth_timing, corrections,
+                            threads_);
   }
 
  private:
@@ -461,6 +474,13 @@ void ChunkRun::MakeKeyframe() {
 StatusOr<ChunkResult> ChunkStage::Run(int index, int first_frame,
                                       std::vector<StageFrame>* frames) const {
   return ChunkRun(options_, num_threads_, index, first_frame, frames).Run();
+}
+
+StatusOr<std::vector<double>> ChunkStage::OffsetCosts(
+    int index, int first_frame, std::vector<StageFrame>* frames,
+    const std::vector<double>& corrections) const {
+  return ChunkRun(options_, num_threads_, index, first_frame, frames)
+      .OffsetCosts(corrections);
 }
 
 }  // namespace bundle

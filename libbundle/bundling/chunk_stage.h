@@ -109,6 +109,14 @@ class ChunkStage {
   StatusOr<ChunkResult> Run(int index, int first_frame,
                             std::vector<StageFrame>* frames) const;
 
+  // The depth-offset pilot of this chunk (depth_offset.h): steps 1-2 over
+  // *frames as Run, then DepthOffsetCosts of the chained frames for each of
+  // `corrections` (offset_correction_s values, seconds). InvalidArgument as
+  // Run.
+  StatusOr<std::vector<double>> OffsetCosts(
+      int index, int first_frame, std::vector<StageFrame>* frames,
+      const std::vector<double>& corrections) const;
+
  private:
   const BundlingOptions& options_;
   int num_threads_;

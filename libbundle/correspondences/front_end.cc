@@ -81,7 +81,7 @@ StatusOr<bool> CompensateDepthTimeFromNeighbor(const Frame& neighbor,
                                                Frame* frame) {
   const DepthTimingOptions& timing = options.frames.depth_timing;
   auto in_range = [&](const Frame& f) {
-    const double offset = std::abs(f.depth_timestamp - f.timestamp);
+    const double offset = std::abs(CorrectedDepthOffset(f, timing));
     return offset >= timing.min_offset_s && offset <= timing.max_offset_s;
   };
   const double dt = neighbor.timestamp - frame->timestamp;
@@ -93,8 +93,8 @@ StatusOr<bool> CompensateDepthTimeFromNeighbor(const Frame& neighbor,
       MatchFramePair(*frame, neighbor, options);
   if (!pair.ok()) return pair.status();
   if (!pair->accepted) return false;
-  const double offset = frame->depth_timestamp - frame->timestamp;
-  const double neighbor_offset = neighbor.depth_timestamp - neighbor.timestamp;
+  const double offset = CorrectedDepthOffset(*frame, timing);
+  const double neighbor_offset = CorrectedDepthOffset(neighbor, timing);
   Pose3d cam_from_neighbor = pair->cam_i_from_cam_j;
   for (int round = 0; round < kNeighborRounds; ++round) {
     Frame moved = *frame;

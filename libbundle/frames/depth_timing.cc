@@ -88,7 +88,37 @@ bool DepthTimingOptions::Validate(std::string* error,
     return ValidationError(error, p + "min_ray_normal_cos", min_ray_normal_cos,
                            "must be in [0, 1]");
   }
+  if (!(std::abs(offset_correction_s) < max_offset_s)) {
+    return ValidationError(error, p + "offset_correction_s",
+                           offset_correction_s,
+                           "must be finite and within +-max_offset_s (" +
+                               std::to_string(max_offset_s) + ")");
+  }
+  if (!(estimate_max_correction_s > 0.0) ||
+      !(estimate_max_correction_s <= max_offset_s)) {
+    return ValidationError(error, p + "estimate_max_correction_s",
+                           estimate_max_correction_s,
+                           "must be > 0 and <= max_offset_s (" +
+                               std::to_string(max_offset_s) + ")");
+  }
+  if (!(estimate_step_s > 0.0) ||
+      !(estimate_max_correction_s / estimate_step_s >= 1.0 &&
+        estimate_max_correction_s / estimate_step_s <= 100.0)) {
+    return ValidationError(error, p + "estimate_step_s", estimate_step_s,
+                           "must be > 0 and give 1 to 100 steps each side "
+                           "of estimate_max_correction_s (" +
+                               std::to_string(estimate_max_correction_s) + ")");
+  }
+  if (estimate_pilot_chunks < 1) {
+    return ValidationError(error, p + "estimate_pilot_chunks",
+                           estimate_pilot_chunks, "must be >= 1");
+  }
   return true;
+}
+
+double CorrectedDepthOffset(const Frame& frame,
+                            const DepthTimingOptions& options) {
+  return frame.depth_timestamp - frame.timestamp + options.offset_correction_s;
 }
 
 Pose3d ColorFromDepthCamera(const Pose3d& cam_a_from_cam_b, double dt_ab_s,
@@ -128,7 +158,8 @@ std::vector<std::optional<Pose3d>> EstimateColorFromDepth(
   }
   for (int k = 0; k < n; ++k) {
     if (!world_from_cam[k]) continue;
-    const double offset = frames[k].depth_s - frames[k].color_s;
+    const double offset =
+        frames[k].depth_s - frames[k].color_s + options.offset_correction_s;
     if (!(std::abs(offset) >= options.min_offset_s &&
           std::abs(offset) <= options.max_offset_s)) {
       continue;
@@ -240,20 +271,22 @@ DenseFrame WarpDenseFrame(const DenseFrame& dense,
   return warped;
 }
 
-void CompensateDepthTime(const Pose3d& color_from_depth,
-                         const DepthTimingOptions& options, Frame* frame) {
-  const DenseFrame& dense = frame->dense;
+std::vector<Vector3d> RelocatedKeypointPoints(
+    const Frame& frame, const Pose3d& color_from_depth,
+    const DepthTimingOptions& options) {
+  const DenseFrame& dense = frame.dense;
   const bool has_normals =
       dense.NumPixels() > 0 &&
       static_cast<int>(dense.normals.size()) == dense.NumPixels() &&
-      frame->camera.width > 0 && frame->camera.height > 0;
-  const double sx = has_normals
-                        ? static_cast<double>(dense.width) / frame->camera.width
-                        : 0.0;
+      frame.camera.width > 0 && frame.camera.height > 0;
+  const double sx =
+      has_normals ? static_cast<double>(dense.width) / frame.camera.width : 0.0;
   const double sy =
-      has_normals ? static_cast<double>(dense.height) / frame->camera.height
+      has_normals ? static_cast<double>(dense.height) / frame.camera.height
                   : 0.0;
-  for (Keypoint& keypoint : frame->keypoints) {
+  std::vector<Vector3d> points;
+  points.reserve(frame.keypoints.size());
+  for (const Keypoint& keypoint : frame.keypoints) {
     Vector3f normal = Vector3f::Constant(kNaN);
     if (has_normals) {
       const int u =
@@ -262,14 +295,24 @@ void CompensateDepthTime(const Pose3d& color_from_depth,
           static_cast<int>(std::round((keypoint.pixel.y() + 0.5) * sy - 0.5));
       if (dense.InImage(u, v)) normal = dense.normals[dense.Index(u, v)];
     }
-    keypoint.point_in_cam = RelocateLiftedPoint(frame->camera, keypoint.pixel,
-                                                keypoint.point_in_cam, normal,
-                                                color_from_depth, options);
+    points.push_back(RelocateLiftedPoint(frame.camera, keypoint.pixel,
+                                         keypoint.point_in_cam, normal,
+                                         color_from_depth, options));
   }
-  if (dense.NumPixels() > 0) {
-    frame->dense = WarpDenseFrame(dense, color_from_depth, options);
+  return points;
+}
+
+void CompensateDepthTime(const Pose3d& color_from_depth,
+                         const DepthTimingOptions& options, Frame* frame) {
+  const std::vector<Vector3d> points =
+      RelocatedKeypointPoints(*frame, color_from_depth, options);
+  for (size_t k = 0; k < points.size(); ++k) {
+    frame->keypoints[k].point_in_cam = points[k];
   }
-  frame->depth_timestamp = frame->timestamp;
+  if (frame->dense.NumPixels() > 0) {
+    frame->dense = WarpDenseFrame(frame->dense, color_from_depth, options);
+  }
+  frame->depth_timestamp = frame->timestamp - options.offset_correction_s;
 }
 
 }  // namespace bundle

@@ -11,7 +11,7 @@
 // neighbouring frames (constant body velocity in between), this moves a
 // frame's depth-derived geometry to its colour time:
 //   color_cam_from_depth_cam = Exp(Log(cam_a_from_cam_b) * dt / (t_b - t_a)),
-//   dt = depth_timestamp - timestamp,
+//   dt = depth_timestamp - timestamp + offset_correction_s,
 // for any two poses a, b at colour times t_a < t_b of the same motion.
 //   - keypoints (pixel in colour, point lifted from depth): the lifted point
 //     moved into the colour camera lies on the surface but off the
@@ -22,8 +22,9 @@
 //     surface along its ray (inverse warp, a few fixed-point steps with
 //     bilinear inverse depth where the four neighbours agree), normals rotated;
 //     intensity and gradients are colour and stay.
-// A compensated frame has depth_timestamp == timestamp, so applying it twice
-// (a chunk's overlap frame) is a no-op. Ground truth is never used here.
+// A compensated frame's corrected offset is zero (depth_timestamp =
+// timestamp - offset_correction_s), so applying it twice (a chunk's overlap
+// frame) is a no-op. Ground truth is never used here.
 #ifndef LIBBUNDLE_FRAMES_DEPTH_TIMING_H_
 #define LIBBUNDLE_FRAMES_DEPTH_TIMING_H_
 
@@ -65,12 +66,31 @@ struct DepthTimingOptions {
   // meets the plane at more than this angle from grazing (cosine of the
   // angle between ray and normal); else the moved point's depth is kept.
   double min_ray_normal_cos = 0.3;
+  // The stamps' error: the true depth-minus-colour offset of a frame is
+  // depth_timestamp - timestamp + offset_correction_s, seconds (one value per
+  // sequence; max_offset_s and min_offset_s apply to the corrected offset).
+  // The bundler adds the estimate of estimate_offset to it.
+  double offset_correction_s = 0.0;
+  // Estimate offset_correction_s from the data (bundling/depth_offset.h): a
+  // pilot over estimate_pilot_chunks chunks scores corrections on the grid
+  // offset_correction_s + [-estimate_max_correction_s,
+  // +estimate_max_correction_s] in steps of estimate_step_s (seconds) and
+  // applies the best one where the data supports it. Only with compensate.
+  bool estimate_offset = true;
+  double estimate_max_correction_s = 0.02;
+  double estimate_step_s = 0.002;
+  int estimate_pilot_chunks = 6;
 
   // Message names the key, e.g.
   // "frames.depth_timing.max_offset_s = -1; must be > 0 and finite".
   bool Validate(std::string* error,
                 const std::string& prefix = "frames.depth_timing") const;
 };
+
+// The corrected depth-minus-colour offset of `frame`, seconds:
+// depth_timestamp - timestamp + options.offset_correction_s.
+double CorrectedDepthOffset(const Frame& frame,
+                            const DepthTimingOptions& options);
 
 // color_cam_from_depth_cam for a camera moving at the constant body velocity
 // of cam_a_from_cam_b over dt_ab_s seconds (t_b - t_a > 0), with the depth
@@ -121,8 +141,16 @@ DenseFrame WarpDenseFrame(const DenseFrame& dense,
                           const Pose3d& color_from_depth,
                           const DepthTimingOptions& options);
 
+// The points of frame.keypoints moved to the colour time
+// (RelocateLiftedPoint, normals from frame.dense where it has them), one per
+// keypoint.
+std::vector<Vector3d> RelocatedKeypointPoints(
+    const Frame& frame, const Pose3d& color_from_depth,
+    const DepthTimingOptions& options);
+
 // Keypoints and dense cache of *frame moved to its colour time; then
-// frame->depth_timestamp = frame->timestamp.
+// frame->depth_timestamp = frame->timestamp - options.offset_correction_s
+// (corrected offset zero).
 void CompensateDepthTime(const Pose3d& color_from_depth,
                          const DepthTimingOptions& options, Frame* frame);
 

@@ -59,6 +59,7 @@ std::string SceneDescriptionJson(const SyntheticSequence& sequence) {
   j["fps"] = o.fps;
   j["start_time_s"] = o.start_time_s;
   j["depth_time_offset_s"] = o.depth_time_offset_s;
+  j["depth_stamp_offset_s"] = o.depth_stamp_offset_s;
   j["timestamp_jitter_s"] = o.timestamp_jitter_s;
   j["mesh_max_edge_m"] = o.mesh_max_edge_m;
   const CameraIntrinsics& c = o.camera;

@@ -39,6 +39,9 @@ bool SyntheticSequenceOptions::Validate(std::string* error) const {
     // The TUM reader pairs colour and depth within 0.02 s.
     msg << "synth.depth_time_offset_s = " << depth_time_offset_s
         << "; must be in (-0.02, 0.02)";
+  } else if (!(std::abs(depth_stamp_offset_s) < 0.02)) {
+    msg << "synth.depth_stamp_offset_s = " << depth_stamp_offset_s
+        << "; must be in (-0.02, 0.02)";
   } else if (!(timestamp_jitter_s >= 0.0 && timestamp_jitter_s < 0.25 / fps &&
                std::abs(depth_time_offset_s) + 2 * timestamp_jitter_s < 0.02)) {
     msg << "synth.timestamp_jitter_s = " << timestamp_jitter_s
@@ -137,6 +140,7 @@ SyntheticSequence::SyntheticSequence(const SyntheticSequenceOptions& options)
 
   const uint64_t jitter_key = internal::HashCombine(options.seed, 0x71ULL);
   frames_.resize(options.num_frames);
+  depth_times_.resize(options.num_frames);
   for (int i = 0; i < options.num_frames; ++i) {
     auto jitter = [&](uint64_t stream) {
       return options.timestamp_jitter_s *
@@ -148,8 +152,10 @@ SyntheticSequence::SyntheticSequence(const SyntheticSequenceOptions& options)
     f.index = i;
     f.timestamp =
         RoundToMicroseconds(options.start_time_s + i / options.fps + jitter(1));
-    f.depth_timestamp = RoundToMicroseconds(
+    depth_times_[i] = RoundToMicroseconds(
         f.timestamp + options.depth_time_offset_s + jitter(2));
+    f.depth_timestamp =
+        RoundToMicroseconds(depth_times_[i] + options.depth_stamp_offset_s);
     f.color_path = "synthetic:rgb/" + TumTimestampString(f.timestamp) + ".png";
     f.depth_path =
         "synthetic:depth/" + TumTimestampString(f.depth_timestamp) + ".png";
@@ -173,7 +179,13 @@ Pose3d SyntheticSequence::WorldFromCam(int index) const {
 }
 
 Pose3d SyntheticSequence::WorldFromDepthCam(int index) const {
-  return WorldFromCamAt(Frame(index).depth_timestamp);
+  return WorldFromCamAt(DepthTime(index));
+}
+
+double SyntheticSequence::DepthTime(int index) const {
+  CHECK_GE(index, 0);
+  CHECK_LT(index, NumFrames());
+  return depth_times_[index];
 }
 
 Trajectory SyntheticSequence::GroundTruth() const {
@@ -198,7 +210,7 @@ SyntheticFrame SyntheticSequence::Render(int index, int num_threads) const {
   const uint64_t key = FrameKey(options_.seed, index);
   SyntheticFrame out;
   out.frame.info = info;
-  out.world_from_depth_cam = WorldFromCamAt(info.depth_timestamp);
+  out.world_from_depth_cam = WorldFromDepthCam(index);
 
   cv::Mat rgb;
   const int samples = sensor.motion_blur_samples;

@@ -6,13 +6,15 @@
 //   timestamp_i = start_time_s + i / fps + jitter_i,
 // its depth image at depth_timestamp_i = timestamp_i + depth_time_offset_s +
 // jitter'_i (|jitter| <= timestamp_jitter_s, seeded), like the TUM Kinect
-// recordings. Timestamps are rounded to microseconds, as TUM files hold them.
-// The ground truth (FrameInfo::world_from_cam_gt) is the colour camera's
-// world_from_cam at timestamp_i; the depth image is rendered from the colour
-// camera's pose at depth_timestamp_i (registered depth, taken a few ms
-// later), so using the colour pose for the depth is off by the motion in
-// between, exactly as with real data; interpolate the GT to the depth
-// timestamp.
+// recordings; the stamp written for it (FrameInfo::depth_timestamp) is that
+// time + depth_stamp_offset_s (0: the stamps are right; else a recording
+// whose depth clock is off by a constant). Timestamps are rounded to
+// microseconds, as TUM files hold them. The ground truth
+// (FrameInfo::world_from_cam_gt) is the colour camera's world_from_cam at
+// timestamp_i; the depth image is rendered from the colour camera's pose at
+// depth_timestamp_i (registered depth, taken a few ms later), so using the
+// colour pose for the depth is off by the motion in between, exactly as with
+// real data; interpolate the GT to the depth timestamp.
 //
 // Cameras: SequenceInfo::camera is the colour camera (its distortion, if any,
 // is in the colour images); the depth images follow camera.Undistorted().
@@ -61,7 +63,10 @@ struct SyntheticSequenceOptions {
   double fps = 30.0;                   // frames per second
   double start_time_s = 1700000000.0;  // timestamp of frame 0, seconds
   double depth_time_offset_s = 0.006;  // depth after colour, seconds
-  double timestamp_jitter_s = 0.001;   // uniform, seconds; < 0.25 / fps
+  // Error of the depth stamps: FrameInfo::depth_timestamp is the time the
+  // depth was rendered at + this, seconds.
+  double depth_stamp_offset_s = 0.0;
+  double timestamp_jitter_s = 0.001;  // uniform, seconds; < 0.25 / fps
   // Colour camera; Brown-Conrady terms distort the colour images only.
   CameraIntrinsics camera;
   SensorOptions sensor;
@@ -103,8 +108,12 @@ class SyntheticSequence : public SequenceReader {
   Pose3d WorldFromCamAt(double timestamp) const;
   // GT of frame `index` (the colour camera at its timestamp).
   Pose3d WorldFromCam(int index) const;
-  // The pose frame `index`'s depth was rendered from.
+  // The pose frame `index`'s depth was rendered from (at its true depth
+  // time, DepthTime).
   Pose3d WorldFromDepthCam(int index) const;
+  // The time frame `index`'s depth was rendered at, seconds:
+  // depth_timestamp - depth_stamp_offset_s.
+  double DepthTime(int index) const;
   // The GT trajectory at the colour timestamps (what groundtruth.txt holds).
   Trajectory GroundTruth() const;
 
@@ -133,6 +142,7 @@ class SyntheticSequence : public SequenceReader {
   TrajectorySpeed speed_;
   SequenceInfo info_;
   std::vector<FrameInfo> frames_;
+  std::vector<double> depth_times_;  // per frame, DepthTime
 };
 
 // Shortest "%.6f"-style TUM name of a timestamp ("1700000000.033333").

@@ -40,6 +40,11 @@ FrontEndOptions Poisoned() {
   f.depth_timing.max_neighbor_dt_s += 17.0;
   f.depth_timing.max_depth_jump += 17.0;
   f.depth_timing.min_ray_normal_cos += 17.0;
+  f.depth_timing.offset_correction_s += 17.0;
+  f.depth_timing.estimate_offset = !f.depth_timing.estimate_offset;
+  f.depth_timing.estimate_max_correction_s += 17.0;
+  f.depth_timing.estimate_step_s += 17.0;
+  f.depth_timing.estimate_pilot_chunks += 17;
   FeatureOptions& e = o.features;
   e.type =
       e.type == FeatureType::kSift ? FeatureType::kOrb : FeatureType::kSift;
@@ -124,6 +129,16 @@ void ExpectDefaults(const FrontEndOptions& read) {
                frames.depth_timing.max_depth_jump);
   EXPECT_FIELD("frames.depth_timing.min_ray_normal_cos",
                frames.depth_timing.min_ray_normal_cos);
+  EXPECT_FIELD("frames.depth_timing.offset_correction_s",
+               frames.depth_timing.offset_correction_s);
+  EXPECT_FIELD("frames.depth_timing.estimate_offset",
+               frames.depth_timing.estimate_offset);
+  EXPECT_FIELD("frames.depth_timing.estimate_max_correction_s",
+               frames.depth_timing.estimate_max_correction_s);
+  EXPECT_FIELD("frames.depth_timing.estimate_step_s",
+               frames.depth_timing.estimate_step_s);
+  EXPECT_FIELD("frames.depth_timing.estimate_pilot_chunks",
+               frames.depth_timing.estimate_pilot_chunks);
   EXPECT_FIELD("features.type", features.type);
   EXPECT_FIELD("features.max_num_features", features.max_num_features);
   EXPECT_FIELD("features.sift_octave_layers", features.sift_octave_layers);

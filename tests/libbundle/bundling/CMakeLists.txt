@@ -4,6 +4,8 @@ bundle_add_test(SOURCE bundler_test.cc
   DEPS bundle_testing_bundling Bundle::synth TIMEOUT 300)
 bundle_add_test(SOURCE depth_timing_bundling_test.cc
   DEPS bundle_testing_bundling Bundle::synth TIMEOUT 300)
+bundle_add_test(SOURCE depth_offset_test.cc
+  DEPS bundle_testing_bundling Bundle::synth TIMEOUT 300)
 bundle_add_test(SOURCE reconstruction_test.cc
   DEPS Bundle::bundling Bundle::synth Bundle::eval)
 bundle_add_test(SOURCE chunk_solution_test.cc
