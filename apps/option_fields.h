@@ -181,6 +181,8 @@ void VisitFields(FrameOptions& o, V& v) {
                 "s; spacing of the pilot's grid");
         s.Field("estimate_pilot_chunks", &t.estimate_pilot_chunks,
                 "evenly spaced chunks the pilot matches (all if fewer)");
+        s.Field("estimate_min_correction_s", &t.estimate_min_correction_s,
+                "s; smaller estimates are not applied (the estimator's bias)");
       });
 }
 

@@ -35,6 +35,7 @@ frames:
     estimate_max_correction_s: 0.02  # s; the pilot's grid reaches this far either side
     estimate_step_s: 0.002      # s; spacing of the pilot's grid
     estimate_pilot_chunks: 6    # evenly spaced chunks the pilot matches (all if fewer)
+    estimate_min_correction_s: 0.002  # s; smaller estimates are not applied (the estimator's bias)
 
 # --- Front end: keypoints (FeatureOptions)
 features:

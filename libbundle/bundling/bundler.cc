@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <map>
 #include <optional>
 #include <utility>
 
@@ -87,11 +88,17 @@ void FinishFrames(const std::vector<std::optional<Pose3d>>& poses,
   }
 }
 
-// RunChunkStages with the depth-offset correction already in `options`.
+// The frame stage's frames of chunks already read (the depth-offset
+// pilot's), by chunk index.
+using ChunkFrames = std::map<int, std::vector<StageFrame>>;
+
+// RunChunkStages with the depth-offset correction already in `options`;
+// the chunks of *pilot_frames (may be null) take their frames from there
+// (times.frames_s then 0: the pilot's time is DepthOffsetEstimate::seconds).
 StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     const SequenceReader& reader, const BundlingOptions& options,
     int num_frames, int first_chunk, int end_chunk,
-    const BundlingRunOptions& run);
+    const BundlingRunOptions& run, ChunkFrames* pilot_frames);
 
 // BundleChunks with the depth-offset correction already in `options`.
 StatusOr<BundlingResult> BundleChunksCorrected(
@@ -99,14 +106,24 @@ StatusOr<BundlingResult> BundleChunksCorrected(
     const DepthOffsetEstimate& estimate, int num_frames,
     std::vector<ChunkResult> chunks);
 
-// The pilot of depth_offset.h and `options` with its correction.
-StatusOr<std::pair<BundlingOptions, DepthOffsetEstimate>> CorrectDepthOffset(
-    const SequenceReader& reader, const BundlingOptions& options,
-    int num_frames) {
+// The pilot of depth_offset.h: `options` with its correction, what it
+// found and the frames it read.
+struct CorrectedOptions {
+  BundlingOptions options;
+  DepthOffsetEstimate estimate;
+  ChunkFrames pilot_frames;
+};
+StatusOr<CorrectedOptions> CorrectDepthOffset(const SequenceReader& reader,
+                                              const BundlingOptions& options,
+                                              int num_frames) {
+  CorrectedOptions corrected;
   StatusOr<DepthOffsetEstimate> estimate = EstimateDepthOffset(
-      reader, options, num_frames, ResolveNumThreads(options.num_threads));
+      reader, options, num_frames, ResolveNumThreads(options.num_threads),
+      &corrected.pilot_frames);
   if (!estimate.ok()) return estimate.status();
-  return std::make_pair(WithDepthOffset(options, *estimate), *estimate);
+  corrected.options = WithDepthOffset(options, *estimate);
+  corrected.estimate = std::move(*estimate);
+  return corrected;
 }
 
 }  // namespace
@@ -127,8 +144,9 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
   if (!options.Validate(&error)) return InvalidArgument(error);
   auto corrected = CorrectDepthOffset(reader, options, num_frames);
   if (!corrected.ok()) return corrected.status();
-  return RunChunkStagesCorrected(reader, corrected->first, num_frames,
-                                 first_chunk, end_chunk, run);
+  return RunChunkStagesCorrected(reader, corrected->options, num_frames,
+                                 first_chunk, end_chunk, run,
+                                 &corrected->pilot_frames);
 }
 
 namespace {
@@ -136,7 +154,7 @@ namespace {
 StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     const SequenceReader& reader, const BundlingOptions& options,
     int num_frames, int first_chunk, int end_chunk,
-    const BundlingRunOptions& run) {
+    const BundlingRunOptions& run, ChunkFrames* pilot_frames) {
   const std::vector<ChunkRange> plan = PlanChunks(num_frames, options);
   const int num_chunks = static_cast<int>(plan.size());
   if (first_chunk < 0 || end_chunk > num_chunks || first_chunk >= end_chunk) {
@@ -161,10 +179,18 @@ StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     const int start = plan[c].first_frame, n = plan[c].num_frames;
     Timer timer;
     const int num_carried = std::min<int>(carry.size(), n);
-    std::vector<StageFrame> frames =
-        frame_stage.RunRange(start + num_carried, n - num_carried, threads);
-    frames.insert(frames.begin(), std::make_move_iterator(carry.begin()),
-                  std::make_move_iterator(carry.begin() + num_carried));
+    std::vector<StageFrame> frames;
+    auto read = pilot_frames != nullptr ? pilot_frames->find(c)
+                                        : ChunkFrames::iterator();
+    if (pilot_frames != nullptr && read != pilot_frames->end()) {
+      frames = std::move(read->second);
+      pilot_frames->erase(read);
+    } else {
+      frames =
+          frame_stage.RunRange(start + num_carried, n - num_carried, threads);
+      frames.insert(frames.begin(), std::make_move_iterator(carry.begin()),
+                    std::make_move_iterator(carry.begin() + num_carried));
+    }
     const double frames_s = timer.ElapsedSeconds();
     carry.assign(frames.end() - std::min(options.chunk_overlap, n),
                  frames.end());
@@ -190,7 +216,7 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
       CheckChunksMatchPlan(chunks, PlanChunks(num_frames, options)));
   auto corrected = CorrectDepthOffset(reader, options, num_frames);
   if (!corrected.ok()) return corrected.status();
-  return BundleChunksCorrected(reader, corrected->first, corrected->second,
+  return BundleChunksCorrected(reader, corrected->options, corrected->estimate,
                                num_frames, std::move(chunks));
 }
 
@@ -252,15 +278,16 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   Timer timer;
   auto corrected = CorrectDepthOffset(reader, options, *num_frames);
   if (!corrected.ok()) return corrected.status();
-  const BundlingOptions& corrected_options = corrected->first;
+  const BundlingOptions& corrected_options = corrected->options;
   const int num_chunks =
       static_cast<int>(PlanChunks(*num_frames, corrected_options).size());
-  StatusOr<std::vector<ChunkResult>> chunks = RunChunkStagesCorrected(
-      reader, corrected_options, *num_frames, 0, num_chunks, run);
+  StatusOr<std::vector<ChunkResult>> chunks =
+      RunChunkStagesCorrected(reader, corrected_options, *num_frames, 0,
+                              num_chunks, run, &corrected->pilot_frames);
   if (!chunks.ok()) return chunks.status();
   const double chunk_s = timer.ElapsedSeconds();
   StatusOr<BundlingResult> result =
-      BundleChunksCorrected(reader, corrected_options, corrected->second,
+      BundleChunksCorrected(reader, corrected_options, corrected->estimate,
                             *num_frames, std::move(*chunks));
   if (result.ok()) result->times.total_s += chunk_s;
   return result;

@@ -163,7 +163,8 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
   }
   const double c = estimate->estimated_correction_s;
   const double threshold =
-      std::max(options.min_offset_s, 2.0 * estimate->standard_error_s);
+      std::max({options.min_offset_s, options.estimate_min_correction_s,
+                2.0 * estimate->standard_error_s});
   const std::string numbers =
       "estimate " + FormatDouble(1e3 * c, 3) + " ms +- " +
       FormatDouble(1e3 * estimate->standard_error_s, 3) + " ms over " +
@@ -187,7 +188,9 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
   } else if (!(std::abs(c) > threshold)) {
     estimate->reason =
         "not applied: |estimate| <= " + FormatDouble(1e3 * threshold, 3) +
-        " ms (max of min_offset_s and 2 standard errors); " + numbers;
+        " ms (the largest of min_offset_s, estimate_min_correction_s "
+        "and 2 standard errors); " +
+        numbers;
   } else {
     estimate->applied = true;
     estimate->applied_correction_s = configured + c;
@@ -197,7 +200,8 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
 
 StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
     const SequenceReader& reader, const BundlingOptions& options,
-    int num_frames, int num_threads) {
+    int num_frames, int num_threads,
+    std::map<int, std::vector<StageFrame>>* pilot_frames) {
   Timer timer;
   DepthOffsetEstimate estimate;
   const DepthTimingOptions& timing = options.front_end.frames.depth_timing;
@@ -229,6 +233,7 @@ StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
         chunk_stage.OffsetCosts(c, plan[c].first_frame, &frames, candidates);
     if (!cost.ok()) return cost.status();
     ++estimate.num_pilot_chunks;
+    if (pilot_frames != nullptr) (*pilot_frames)[c] = std::move(frames);
     if (!(*std::max_element(cost->begin(), cost->end()) > 0.0)) continue;
     for (size_t q = 0; q < candidates.size(); ++q) summed[q] += (*cost)[q];
     const CurveMinimum minimum =

@@ -26,11 +26,13 @@
 // point and its two neighbours. It is applied when
 //   - the lowest point is inside the grid (not at either end),
 //   - the parabola's curvature is positive,
-//   - |c| > max(min_offset_s, 2 * standard error), the standard error being
-//     the spread of the pilot chunks' own minima (sample standard deviation
-//     / sqrt(chunks)): the estimate is distinguishable from zero by the
-//     chunks' disagreement, the noise of the data (at least two chunks with
-//     a minimum are needed to judge it);
+//   - |c| > max(min_offset_s, estimate_min_correction_s, 2 * standard
+//     error), the standard error being the spread of the pilot chunks' own
+//     minima (sample standard deviation / sqrt(chunks)): the estimate is
+//     distinguishable from zero by the chunks' disagreement, the noise of
+//     the data (at least two chunks with a minimum are needed to judge it),
+//     and larger than the estimator's bias, which every chunk shares
+//     (measured: up to 1.4 ms on 150-frame hand-held synthetic sequences);
 // otherwise c = 0 and the report says which rule failed. The pilot is a
 // function of the sequence and the options alone (fixed chunks, ordered
 // sums), so every shard and every thread count gets the same c.
@@ -45,6 +47,7 @@
 
 #include "libbundle/bundling/bundling_options.h"
 #include "libbundle/bundling/bundling_summary.h"
+#include "libbundle/bundling/frame_stage.h"
 #include "libbundle/correspondences/correspondence_filter.h"
 #include "libbundle/frames/frame.h"
 #include "libbundle/geometry/pose.h"
@@ -97,9 +100,13 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
 // The pilot over the first num_frames frames of `reader` with `options`
 // (estimated only with depth_timing.compensate and estimate_offset; else
 // the stamped offset and why not). InvalidArgument as the chunk stage.
+// With pilot_frames, the frame stage's frames of each pilot chunk are left
+// there by chunk index (the frame stage does not depend on the correction,
+// so the chunk stages can reuse them).
 StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
     const SequenceReader& reader, const BundlingOptions& options,
-    int num_frames, int num_threads);
+    int num_frames, int num_threads,
+    std::map<int, std::vector<StageFrame>>* pilot_frames = nullptr);
 
 // `options` with frames.depth_timing.offset_correction_s set to
 // estimate.applied_correction_s.

@@ -109,6 +109,13 @@ bool DepthTimingOptions::Validate(std::string* error,
                            "of estimate_max_correction_s (" +
                                std::to_string(estimate_max_correction_s) + ")");
   }
+  if (!(estimate_min_correction_s >= 0.0) ||
+      !(estimate_min_correction_s < estimate_max_correction_s)) {
+    return ValidationError(error, p + "estimate_min_correction_s",
+                           estimate_min_correction_s,
+                           "must be >= 0 and < estimate_max_correction_s (" +
+                               std::to_string(estimate_max_correction_s) + ")");
+  }
   if (estimate_pilot_chunks < 1) {
     return ValidationError(error, p + "estimate_pilot_chunks",
                            estimate_pilot_chunks, "must be >= 1");

@@ -80,6 +80,10 @@ struct DepthTimingOptions {
   double estimate_max_correction_s = 0.02;
   double estimate_step_s = 0.002;
   int estimate_pilot_chunks = 6;
+  // Estimates smaller than this are not applied, seconds: the estimator's
+  // own bias, shared by every chunk of a sequence (so not in the chunks'
+  // spread), was up to 1.4 ms on hand-held synthetic sequences.
+  double estimate_min_correction_s = 0.002;
 
   // Message names the key, e.g.
   // "frames.depth_timing.max_offset_s = -1; must be > 0 and finite".

@@ -45,6 +45,7 @@ FrontEndOptions Poisoned() {
   f.depth_timing.estimate_max_correction_s += 17.0;
   f.depth_timing.estimate_step_s += 17.0;
   f.depth_timing.estimate_pilot_chunks += 17;
+  f.depth_timing.estimate_min_correction_s += 17.0;
   FeatureOptions& e = o.features;
   e.type =
       e.type == FeatureType::kSift ? FeatureType::kOrb : FeatureType::kSift;
@@ -139,6 +140,8 @@ void ExpectDefaults(const FrontEndOptions& read) {
                frames.depth_timing.estimate_step_s);
   EXPECT_FIELD("frames.depth_timing.estimate_pilot_chunks",
                frames.depth_timing.estimate_pilot_chunks);
+  EXPECT_FIELD("frames.depth_timing.estimate_min_correction_s",
+               frames.depth_timing.estimate_min_correction_s);
   EXPECT_FIELD("features.type", features.type);
   EXPECT_FIELD("features.max_num_features", features.max_num_features);
   EXPECT_FIELD("features.sift_octave_layers", features.sift_octave_layers);

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <iostream>
 #include <memory>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -83,11 +84,47 @@ TEST(DecideDepthOffset, RejectsWhatTheDataDoesNotSupport) {
   EXPECT_NE(edge.reason.find("end of the grid"), std::string::npos)
       << edge.reason;
 
+  DepthOffsetEstimate small;
+  DecideDepthOffset(Parabola(-0.0015), {-0.0015, -0.0015, -0.0016},
+                    GridOptions(), &small);
+  EXPECT_FALSE(small.applied);
+  EXPECT_NE(small.reason.find("estimate_min_correction_s"), std::string::npos)
+      << small.reason;
+
   DepthOffsetEstimate alone;
   DecideDepthOffset(Parabola(-0.004), {-0.004}, GridOptions(), &alone);
   EXPECT_FALSE(alone.applied);
   EXPECT_NE(alone.reason.find("fewer than 2"), std::string::npos)
       << alone.reason;
+}
+
+TEST(DepthTimingOptions, EstimateKeysAreValidated) {
+  DepthTimingOptions options;
+  std::string error;
+  EXPECT_TRUE(options.Validate(&error)) << error;
+  options.estimate_step_s = 0.0;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("frames.depth_timing.estimate_step_s = 0"),
+            std::string::npos)
+      << error;
+  options = DepthTimingOptions();
+  options.offset_correction_s = 0.06;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("frames.depth_timing.offset_correction_s"),
+            std::string::npos)
+      << error;
+  options = DepthTimingOptions();
+  options.estimate_min_correction_s = 0.03;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("frames.depth_timing.estimate_min_correction_s"),
+            std::string::npos)
+      << error;
+  options = DepthTimingOptions();
+  options.estimate_pilot_chunks = 0;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_NE(error.find("frames.depth_timing.estimate_pilot_chunks = 0"),
+            std::string::npos)
+      << error;
 }
 
 // Hand-held motion at 320x240 with Kinect noise, depth truly `true_offset`
