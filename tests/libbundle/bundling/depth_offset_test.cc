@@ -196,6 +196,17 @@ TEST(DepthOffsetBundling, SynchronisedWithOffsetStampsDoesNotHurt) {
   ASSERT_TRUE(estimate.applied) << estimate.reason;
   EXPECT_NEAR(estimate.applied_correction_s, -0.004, 0.0015);
   EXPECT_LE(ate_estimated, 1.05 * ate_off);
+
+  // Every shard and the merge recompute the same pilot: the same correction,
+  // the same bundling as one process.
+  BundlingOptions options = SmallBundlingOptions();
+  options.refine.enabled = false;
+  const StatusOr<BundlingResult> sharded =
+      testing::BundleFromShards(*sequence, options, {{0, 2}, {2, 4}});
+  ASSERT_TRUE(sharded.ok()) << sharded.status().message();
+  EXPECT_EQ(sharded->depth_timing.applied_correction_s,
+            estimate.applied_correction_s);
+  EXPECT_EQ(AteRmse(*sequence, *sharded), ate_estimated);
 }
 
 }  // namespace
