@@ -2,6 +2,10 @@
 // Dai et al., TOG 2017, sec. 4 and 5): a short driver over the stages, each a
 // type with its own header, options section and tests:
 //
+//   depth-offset pilot (depth_offset.h): with frames.depth_timing
+//     .estimate_offset, a few chunks matched and chained to estimate the
+//     stamps' depth/colour offset error; every later stage (and the fusion,
+//     from BundlingResult::depth_timing) uses the correction it applied;
 //   FrameStage (frame_stage.h): read, preprocess, keypoints, dense cache;
 //     frames stream in chunks of chunk_size frames sharing chunk_overlap
 //     frames, the full images are dropped;
@@ -84,6 +88,10 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
     int num_frames, int first_chunk, int end_chunk,
     const BundlingRunOptions& run = {});
 
+// RunChunkStages and BundleChunks each run the same deterministic
+// depth-offset pilot, so the shards of a sharded run and their merge agree
+// on the correction without passing it.
+//
 // The rest of the hierarchy over the results of every chunk of
 // PlanChunks(num_frames, options) (in order, e.g. read back from shards):
 // global stage, propagation, refinement. InvalidArgument when the chunks do

@@ -10,7 +10,8 @@
 //  3. with frames.depth_timing.compensate the chained poses give the camera
 //     motion around each frame, and its keypoints' points and dense cache
 //     are moved from the depth image's time to the colour image's
-//     (frames/depth_timing.h);
+//     (frames/depth_timing.h; the offset corrected by offset_correction_s,
+//     which the bundler's pilot sets, depth_offset.h);
 //  4. the chunk is solved (sparse + dense depth, weight schedule per GN
 //     step); after each solve the pair with the largest max residual above
 //     local.max_residual loses its correspondences and the solve repeats; a

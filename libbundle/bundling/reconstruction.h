@@ -5,7 +5,9 @@
 //
 // Depth/colour time offset (frames.depth_timing, depth_timing.h): the final
 // poses are those of the colour images, while each depth image was taken
-// FrameInfo::depth_timestamp - timestamp earlier or later. With
+// FrameInfo::depth_timestamp - timestamp + offset_correction_s earlier or
+// later (the caller sets the bundler's correction,
+// BundlingResult::depth_timing.applied_correction_s). With
 // compensation on, the motion over that offset (color_from_depth, constant
 // velocity between the frame's neighbours on the final trajectory) places the
 // depth at world_from_cam * color_from_depth, and the voxel colours are still
