@@ -114,8 +114,11 @@ void CheckSynthetic(const std::string& key, TrajectoryPreset preset,
 
   TsdfVolume volume{TsdfOptions()};
   FusionSummary fused;
-  ASSERT_TRUE(FuseFrames(**sequence, result->frames, options.front_end.frames,
-                         0, false, &volume, &fused)
+  FrameOptions frame_options = options.front_end.frames;
+  frame_options.depth_timing.offset_correction_s =
+      result->depth_timing.applied_correction_s;
+  ASSERT_TRUE(FuseFrames(**sequence, result->frames, frame_options, 0, false,
+                         &volume, &fused)
                   .ok());
   StatusOr<TriangleMesh> mesh = ExtractMesh(volume, MarchingCubesOptions());
   ASSERT_TRUE(mesh.ok()) << mesh.status().message();
