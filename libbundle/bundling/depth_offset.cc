@@ -9,6 +9,7 @@
 #include "libbundle/bundling/frame_stage.h"
 #include "libbundle/frames/depth_timing.h"
 #include "libbundle/geometry/alignment.h"
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
@@ -227,6 +228,8 @@ StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
   std::vector<double> chunk_minima;
   for (int c : PilotChunks(static_cast<int>(plan.size()),
                            timing.estimate_pilot_chunks)) {
+    BUNDLE_RETURN_IF_ERROR(CheckInterrupt("before chunk " + std::to_string(c) +
+                                          " of the depth-offset pilot"));
     std::vector<StageFrame> frames = frame_stage.RunRange(
         plan[c].first_frame, plan[c].num_frames, num_threads);
     StatusOr<std::vector<double>> cost =

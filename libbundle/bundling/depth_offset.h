@@ -99,8 +99,9 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
 
 // The pilot over the first num_frames frames of `reader` with `options`
 // (estimated only with depth_timing.compensate and estimate_offset; else
-// the stamped offset and why not). InvalidArgument as the chunk stage.
-// With pilot_frames, the frame stage's frames of each pilot chunk are left
+// the stamped offset and why not). InvalidArgument as the chunk stage;
+// Cancelled after SIGINT/SIGTERM (checked before each pilot chunk). With
+// pilot_frames, the frame stage's frames of each pilot chunk are left
 // there by chunk index (the frame stage does not depend on the correction,
 // so the chunk stages can reuse them).
 StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
