@@ -88,17 +88,17 @@ void FinishFrames(const std::vector<std::optional<Pose3d>>& poses,
   }
 }
 
-// The frame stage's frames of chunks already read (the depth-offset
-// pilot's), by chunk index.
-using ChunkFrames = std::map<int, std::vector<StageFrame>>;
+// What the depth-offset pilot computed of its chunks, by chunk index.
+using PilotChunks = std::map<int, PilotChunk>;
 
 // RunChunkStages with the depth-offset correction already in `options`;
-// the chunks of *pilot_frames (may be null) take their frames from there
-// (times.frames_s then 0: the pilot's time is DepthOffsetEstimate::seconds).
+// the chunks of *pilot (may be null) take their frames and matches from
+// there (times.frames_s and matching_s then ~0: the pilot's time is
+// DepthOffsetEstimate::seconds).
 StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     const SequenceReader& reader, const BundlingOptions& options,
     int num_frames, int first_chunk, int end_chunk,
-    const BundlingRunOptions& run, ChunkFrames* pilot_frames);
+    const BundlingRunOptions& run, PilotChunks* pilot);
 
 // BundleChunks with the depth-offset correction already in `options`.
 StatusOr<BundlingResult> BundleChunksCorrected(
@@ -107,11 +107,11 @@ StatusOr<BundlingResult> BundleChunksCorrected(
     std::vector<ChunkResult> chunks);
 
 // The pilot of depth_offset.h: `options` with its correction, what it
-// found and the frames it read.
+// found and what it computed of its chunks.
 struct CorrectedOptions {
   BundlingOptions options;
   DepthOffsetEstimate estimate;
-  ChunkFrames pilot_frames;
+  PilotChunks pilot;
 };
 StatusOr<CorrectedOptions> CorrectDepthOffset(const SequenceReader& reader,
                                               const BundlingOptions& options,
@@ -119,7 +119,7 @@ StatusOr<CorrectedOptions> CorrectDepthOffset(const SequenceReader& reader,
   CorrectedOptions corrected;
   StatusOr<DepthOffsetEstimate> estimate = EstimateDepthOffset(
       reader, options, num_frames, ResolveNumThreads(options.num_threads),
-      &corrected.pilot_frames);
+      &corrected.pilot);
   if (!estimate.ok()) return estimate.status();
   corrected.options = WithDepthOffset(options, *estimate);
   corrected.estimate = std::move(*estimate);
@@ -146,7 +146,7 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
   if (!corrected.ok()) return corrected.status();
   return RunChunkStagesCorrected(reader, corrected->options, num_frames,
                                  first_chunk, end_chunk, run,
-                                 &corrected->pilot_frames);
+                                 &corrected->pilot);
 }
 
 namespace {
@@ -154,7 +154,7 @@ namespace {
 StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     const SequenceReader& reader, const BundlingOptions& options,
     int num_frames, int first_chunk, int end_chunk,
-    const BundlingRunOptions& run, ChunkFrames* pilot_frames) {
+    const BundlingRunOptions& run, PilotChunks* pilot) {
   const std::vector<ChunkRange> plan = PlanChunks(num_frames, options);
   const int num_chunks = static_cast<int>(plan.size());
   if (first_chunk < 0 || end_chunk > num_chunks || first_chunk >= end_chunk) {
@@ -180,11 +180,12 @@ StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     Timer timer;
     const int num_carried = std::min<int>(carry.size(), n);
     std::vector<StageFrame> frames;
-    auto read = pilot_frames != nullptr ? pilot_frames->find(c)
-                                        : ChunkFrames::iterator();
-    if (pilot_frames != nullptr && read != pilot_frames->end()) {
-      frames = std::move(read->second);
-      pilot_frames->erase(read);
+    std::optional<std::vector<PairCorrespondences>> matched;
+    auto read = pilot != nullptr ? pilot->find(c) : PilotChunks::iterator();
+    if (pilot != nullptr && read != pilot->end()) {
+      frames = std::move(read->second.frames);
+      matched = std::move(read->second.matched);
+      pilot->erase(read);
     } else {
       frames =
           frame_stage.RunRange(start + num_carried, n - num_carried, threads);
@@ -194,7 +195,8 @@ StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
     const double frames_s = timer.ElapsedSeconds();
     carry.assign(frames.end() - std::min(options.chunk_overlap, n),
                  frames.end());
-    StatusOr<ChunkResult> chunk = chunk_stage.Run(c, start, &frames);
+    StatusOr<ChunkResult> chunk =
+        chunk_stage.Run(c, start, &frames, matched ? &*matched : nullptr);
     if (!chunk.ok()) return chunk.status();
     chunk->times.frames_s = frames_s;
     chunks.push_back(std::move(*chunk));
@@ -283,7 +285,7 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
       static_cast<int>(PlanChunks(*num_frames, corrected_options).size());
   StatusOr<std::vector<ChunkResult>> chunks =
       RunChunkStagesCorrected(reader, corrected_options, *num_frames, 0,
-                              num_chunks, run, &corrected->pilot_frames);
+                              num_chunks, run, &corrected->pilot);
   if (!chunks.ok()) return chunks.status();
   const double chunk_s = timer.ElapsedSeconds();
   StatusOr<BundlingResult> result =

@@ -82,9 +82,9 @@ class ChunkRun {
     }
   }
 
-  StatusOr<ChunkResult> Run() {
+  StatusOr<ChunkResult> Run(std::vector<PairCorrespondences>* matched) {
     Timer timer;
-    if (Status s = Match(); !s.ok()) return s;
+    if (Status s = Match(matched); !s.ok()) return s;
     result_.times.matching_s = timer.ElapsedSeconds();
     timer.Restart();
     Chain();
@@ -99,20 +99,26 @@ class ChunkRun {
     return std::move(result_);
   }
 
-  // Steps 1-2, then the cost of each correction (depth_offset.h).
+  // Steps 1-2, then the cost of each correction (depth_offset.h); *matched
+  // (may be null) gets step 1's matches.
   StatusOr<std::vector<double>> OffsetCosts(
-      const std::vector<double>& corrections) {
-    if (Status s = Match(); !s.ok()) return s;
+      const std::vector<double>& corrections,
+      std::vector<PairCorrespondences>* matched) {
+    if (Status s = Match(nullptr); !s.ok()) return s;
     Chain();
     std::vector<const PairCorrespondences*> pairs;
     for (const auto& entry : accepted_) pairs.push_back(entry.second);
-    return DepthOffsetCosts(frames_, chained_, pairs,
-                            options_.front_end.frames.depth_timing, corrections,
-                            threads_);
+    std::vector<double> costs = DepthOffsetCosts(
+        frames_, chained_, pairs, options_.front_end.frames.depth_timing,
+        corrections, threads_);
+    accepted_.clear();
+    if (matched != nullptr) *matched = std::move(matched_);
+    return costs;
   }
 
  private:
-  Status Match();
+  // Step 1, or its result `given` (consumed) when not null.
+  Status Match(std::vector<PairCorrespondences>* given);
   void Chain();
   void CompensateDepthTime();
   void SolveLocal();
@@ -175,19 +181,25 @@ bool ChunkRun::Align(int k, int i, Pose3d* i_from_k, std::string* why) {
   return AlignByIcp(*source, *target, options_, i_from_k, why);
 }
 
-Status ChunkRun::Match() {
-  std::vector<FramePair> pairs;
-  for (const FramePair& p : ChunkPairs(0, n_ - 1)) {
-    if (slots_[p.first].usable && slots_[p.second].usable) pairs.push_back(p);
-  }
-  StatusOr<std::vector<PairCorrespondences>> matched =
-      MatchFramePairs(frames_, pairs, options_.front_end, threads_);
-  if (!matched.ok()) return matched.status();
-  matched_ = std::move(*matched);
-  // The filters name frames by Frame::id; use chunk-local indices.
-  for (size_t q = 0; q < pairs.size(); ++q) {
-    matched_[q].frame_i = pairs[q].first;
-    matched_[q].frame_j = pairs[q].second;
+Status ChunkRun::Match(std::vector<PairCorrespondences>* given) {
+  if (given != nullptr) {
+    matched_ = std::move(*given);
+  } else {
+    std::vector<FramePair> pairs;
+    for (const FramePair& p : ChunkPairs(0, n_ - 1)) {
+      if (slots_[p.first].usable && slots_[p.second].usable) {
+        pairs.push_back(p);
+      }
+    }
+    StatusOr<std::vector<PairCorrespondences>> matched =
+        MatchFramePairs(frames_, pairs, options_.front_end, threads_);
+    if (!matched.ok()) return matched.status();
+    matched_ = std::move(*matched);
+    // The filters name frames by Frame::id; use chunk-local indices.
+    for (size_t q = 0; q < pairs.size(); ++q) {
+      matched_[q].frame_i = pairs[q].first;
+      matched_[q].frame_j = pairs[q].second;
+    }
   }
   for (const PairCorrespondences& p : matched_) {
     result_.summary.correspondences.Add(p);
@@ -471,16 +483,19 @@ void ChunkRun::MakeKeyframe() {
 
 }  // namespace
 
-StatusOr<ChunkResult> ChunkStage::Run(int index, int first_frame,
-                                      std::vector<StageFrame>* frames) const {
-  return ChunkRun(options_, num_threads_, index, first_frame, frames).Run();
+StatusOr<ChunkResult> ChunkStage::Run(
+    int index, int first_frame, std::vector<StageFrame>* frames,
+    std::vector<PairCorrespondences>* matched) const {
+  return ChunkRun(options_, num_threads_, index, first_frame, frames)
+      .Run(matched);
 }
 
 StatusOr<std::vector<double>> ChunkStage::OffsetCosts(
     int index, int first_frame, std::vector<StageFrame>* frames,
-    const std::vector<double>& corrections) const {
+    const std::vector<double>& corrections,
+    std::vector<PairCorrespondences>* matched) const {
   return ChunkRun(options_, num_threads_, index, first_frame, frames)
-      .OffsetCosts(corrections);
+      .OffsetCosts(corrections, matched);
 }
 
 }  // namespace bundle

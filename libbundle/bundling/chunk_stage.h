@@ -107,16 +107,22 @@ class ChunkStage {
   // chunks can run in any process. *frames is consumed (their dense caches
   // move into the result). InvalidArgument for inconsistent frames
   // (descriptor types); everything else about a frame is in the result.
-  StatusOr<ChunkResult> Run(int index, int first_frame,
-                            std::vector<StageFrame>* frames) const;
+  // With `matched` (consumed), step 1 is taken from there: the matches
+  // OffsetCosts gave for the same frames (matching does not depend on the
+  // depth-offset correction).
+  StatusOr<ChunkResult> Run(
+      int index, int first_frame, std::vector<StageFrame>* frames,
+      std::vector<PairCorrespondences>* matched = nullptr) const;
 
   // The depth-offset pilot of this chunk (depth_offset.h): steps 1-2 over
   // *frames as Run, then DepthOffsetCosts of the chained frames for each of
-  // `corrections` (offset_correction_s values, seconds). InvalidArgument as
-  // Run.
+  // `corrections` (offset_correction_s values, seconds); *matched (may be
+  // null) gets step 1's matches. *frames is left as it was. InvalidArgument
+  // as Run.
   StatusOr<std::vector<double>> OffsetCosts(
       int index, int first_frame, std::vector<StageFrame>* frames,
-      const std::vector<double>& corrections) const;
+      const std::vector<double>& corrections,
+      std::vector<PairCorrespondences>* matched = nullptr) const;
 
  private:
   const BundlingOptions& options_;

@@ -201,8 +201,7 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
 
 StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
     const SequenceReader& reader, const BundlingOptions& options,
-    int num_frames, int num_threads,
-    std::map<int, std::vector<StageFrame>>* pilot_frames) {
+    int num_frames, int num_threads, std::map<int, PilotChunk>* pilot_chunks) {
   Timer timer;
   DepthOffsetEstimate estimate;
   const DepthTimingOptions& timing = options.front_end.frames.depth_timing;
@@ -229,14 +228,18 @@ StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
   for (int c : PilotChunks(static_cast<int>(plan.size()),
                            timing.estimate_pilot_chunks)) {
     BUNDLE_RETURN_IF_ERROR(CheckInterrupt("before chunk " + std::to_string(c) +
-                                          " of the depth-offset pilot"));
+                                          " of bundling (its depth-offset "
+                                          "pilot)"));
     std::vector<StageFrame> frames = frame_stage.RunRange(
         plan[c].first_frame, plan[c].num_frames, num_threads);
-    StatusOr<std::vector<double>> cost =
-        chunk_stage.OffsetCosts(c, plan[c].first_frame, &frames, candidates);
+    std::vector<PairCorrespondences> matched;
+    StatusOr<std::vector<double>> cost = chunk_stage.OffsetCosts(
+        c, plan[c].first_frame, &frames, candidates, &matched);
     if (!cost.ok()) return cost.status();
     ++estimate.num_pilot_chunks;
-    if (pilot_frames != nullptr) (*pilot_frames)[c] = std::move(frames);
+    if (pilot_chunks != nullptr) {
+      (*pilot_chunks)[c] = {std::move(frames), std::move(matched)};
+    }
     if (!(*std::max_element(cost->begin(), cost->end()) > 0.0)) continue;
     for (size_t q = 0; q < candidates.size(); ++q) summed[q] += (*cost)[q];
     const CurveMinimum minimum =

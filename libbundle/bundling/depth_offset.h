@@ -101,13 +101,17 @@ void DecideDepthOffset(const std::vector<double>& summed_cost,
 // (estimated only with depth_timing.compensate and estimate_offset; else
 // the stamped offset and why not). InvalidArgument as the chunk stage;
 // Cancelled after SIGINT/SIGTERM (checked before each pilot chunk). With
-// pilot_frames, the frame stage's frames of each pilot chunk are left
-// there by chunk index (the frame stage does not depend on the correction,
-// so the chunk stages can reuse them).
+// pilot_chunks, what the pilot computed of each of its chunks is left there
+// by chunk index: neither the frame stage nor the matching depends on the
+// correction, so the chunk stages reuse them (ChunkStage::Run's `matched`).
+struct PilotChunk {
+  std::vector<StageFrame> frames;
+  std::vector<PairCorrespondences> matched;
+};
 StatusOr<DepthOffsetEstimate> EstimateDepthOffset(
     const SequenceReader& reader, const BundlingOptions& options,
     int num_frames, int num_threads,
-    std::map<int, std::vector<StageFrame>>* pilot_frames = nullptr);
+    std::map<int, PilotChunk>* pilot_chunks = nullptr);
 
 // `options` with frames.depth_timing.offset_correction_s set to
 // estimate.applied_correction_s.
