@@ -194,6 +194,14 @@ class ReconstructOutputs : public ReconstructionObserver {
   }
 
   Status OnBundled(const ReconstructionResult& result) override {
+    if (!args_.quiet) {
+      const DepthOffsetEstimate& e = result.bundling.depth_timing;
+      std::cout << "depth timing: stamped offset "
+                << FormatDouble(1e3 * e.stamped_offset_s, 3)
+                << " ms, correction "
+                << FormatDouble(1e3 * e.applied_correction_s, 3) << " ms ("
+                << e.reason << ")\n";
+    }
     for (const FrameResult& f : result.bundling.frames) {
       if (!f.valid && !args_.quiet) {
         std::cerr << "bundlekit reconstruct: "

@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <iterator>
+#include <map>
 #include <optional>
 #include <utility>
 
+#include "libbundle/bundling/depth_offset.h"
 #include "libbundle/bundling/frame_stage.h"
 #include "libbundle/bundling/global_stage.h"
 #include "libbundle/bundling/propagation.h"
@@ -86,6 +88,44 @@ void FinishFrames(const std::vector<std::optional<Pose3d>>& poses,
   }
 }
 
+// What the depth-offset pilot computed of its chunks, by chunk index.
+using PilotChunks = std::map<int, PilotChunk>;
+
+// RunChunkStages with the depth-offset correction already in `options`;
+// the chunks of *pilot (may be null) take their frames and matches from
+// there (times.frames_s and matching_s then ~0: the pilot's time is
+// DepthOffsetEstimate::seconds).
+StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames, int first_chunk, int end_chunk,
+    const BundlingRunOptions& run, PilotChunks* pilot);
+
+// BundleChunks with the depth-offset correction already in `options`.
+StatusOr<BundlingResult> BundleChunksCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    const DepthOffsetEstimate& estimate, int num_frames,
+    std::vector<ChunkResult> chunks);
+
+// The pilot of depth_offset.h: `options` with its correction, what it
+// found and what it computed of its chunks.
+struct CorrectedOptions {
+  BundlingOptions options;
+  DepthOffsetEstimate estimate;
+  PilotChunks pilot;
+};
+StatusOr<CorrectedOptions> CorrectDepthOffset(const SequenceReader& reader,
+                                              const BundlingOptions& options,
+                                              int num_frames) {
+  CorrectedOptions corrected;
+  StatusOr<DepthOffsetEstimate> estimate = EstimateDepthOffset(
+      reader, options, num_frames, ResolveNumThreads(options.num_threads),
+      &corrected.pilot);
+  if (!estimate.ok()) return estimate.status();
+  corrected.options = WithDepthOffset(options, *estimate);
+  corrected.estimate = std::move(*estimate);
+  return corrected;
+}
+
 }  // namespace
 
 StatusOr<int> NumBundlingFrames(const SequenceReader& reader,
@@ -102,6 +142,19 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
     const BundlingRunOptions& run) {
   std::string error;
   if (!options.Validate(&error)) return InvalidArgument(error);
+  auto corrected = CorrectDepthOffset(reader, options, num_frames);
+  if (!corrected.ok()) return corrected.status();
+  return RunChunkStagesCorrected(reader, corrected->options, num_frames,
+                                 first_chunk, end_chunk, run,
+                                 &corrected->pilot);
+}
+
+namespace {
+
+StatusOr<std::vector<ChunkResult>> RunChunkStagesCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    int num_frames, int first_chunk, int end_chunk,
+    const BundlingRunOptions& run, PilotChunks* pilot) {
   const std::vector<ChunkRange> plan = PlanChunks(num_frames, options);
   const int num_chunks = static_cast<int>(plan.size());
   if (first_chunk < 0 || end_chunk > num_chunks || first_chunk >= end_chunk) {
@@ -126,14 +179,24 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
     const int start = plan[c].first_frame, n = plan[c].num_frames;
     Timer timer;
     const int num_carried = std::min<int>(carry.size(), n);
-    std::vector<StageFrame> frames =
-        frame_stage.RunRange(start + num_carried, n - num_carried, threads);
-    frames.insert(frames.begin(), std::make_move_iterator(carry.begin()),
-                  std::make_move_iterator(carry.begin() + num_carried));
+    std::vector<StageFrame> frames;
+    std::optional<std::vector<PairCorrespondences>> matched;
+    auto read = pilot != nullptr ? pilot->find(c) : PilotChunks::iterator();
+    if (pilot != nullptr && read != pilot->end()) {
+      frames = std::move(read->second.frames);
+      matched = std::move(read->second.matched);
+      pilot->erase(read);
+    } else {
+      frames =
+          frame_stage.RunRange(start + num_carried, n - num_carried, threads);
+      frames.insert(frames.begin(), std::make_move_iterator(carry.begin()),
+                    std::make_move_iterator(carry.begin() + num_carried));
+    }
     const double frames_s = timer.ElapsedSeconds();
     carry.assign(frames.end() - std::min(options.chunk_overlap, n),
                  frames.end());
-    StatusOr<ChunkResult> chunk = chunk_stage.Run(c, start, &frames);
+    StatusOr<ChunkResult> chunk =
+        chunk_stage.Run(c, start, &frames, matched ? &*matched : nullptr);
     if (!chunk.ok()) return chunk.status();
     chunk->times.frames_s = frames_s;
     chunks.push_back(std::move(*chunk));
@@ -143,6 +206,8 @@ StatusOr<std::vector<ChunkResult>> RunChunkStages(
   return chunks;
 }
 
+}  // namespace
+
 StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
                                       const BundlingOptions& options,
                                       int num_frames,
@@ -151,9 +216,24 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   if (!options.Validate(&error)) return InvalidArgument(error);
   BUNDLE_RETURN_IF_ERROR(
       CheckChunksMatchPlan(chunks, PlanChunks(num_frames, options)));
+  auto corrected = CorrectDepthOffset(reader, options, num_frames);
+  if (!corrected.ok()) return corrected.status();
+  return BundleChunksCorrected(reader, corrected->options, corrected->estimate,
+                               num_frames, std::move(chunks));
+}
+
+namespace {
+
+StatusOr<BundlingResult> BundleChunksCorrected(
+    const SequenceReader& reader, const BundlingOptions& options,
+    const DepthOffsetEstimate& estimate, int num_frames,
+    std::vector<ChunkResult> chunks) {
+  BUNDLE_RETURN_IF_ERROR(
+      CheckChunksMatchPlan(chunks, PlanChunks(num_frames, options)));
   const int threads = ResolveNumThreads(options.num_threads);
   Timer total_timer;
   BundlingResult result;
+  result.depth_timing = estimate;
   result.frames.resize(num_frames);
   for (int i = 0; i < num_frames; ++i) {
     result.frames[i].index = i;
@@ -188,6 +268,8 @@ StatusOr<BundlingResult> BundleChunks(const SequenceReader& reader,
   return result;
 }
 
+}  // namespace
+
 StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
                                      const BundlingOptions& options,
                                      const BundlingRunOptions& run) {
@@ -196,14 +278,19 @@ StatusOr<BundlingResult> RunBundling(const SequenceReader& reader,
   StatusOr<int> num_frames = NumBundlingFrames(reader, run);
   if (!num_frames.ok()) return num_frames.status();
   Timer timer;
+  auto corrected = CorrectDepthOffset(reader, options, *num_frames);
+  if (!corrected.ok()) return corrected.status();
+  const BundlingOptions& corrected_options = corrected->options;
   const int num_chunks =
-      static_cast<int>(PlanChunks(*num_frames, options).size());
+      static_cast<int>(PlanChunks(*num_frames, corrected_options).size());
   StatusOr<std::vector<ChunkResult>> chunks =
-      RunChunkStages(reader, options, *num_frames, 0, num_chunks, run);
+      RunChunkStagesCorrected(reader, corrected_options, *num_frames, 0,
+                              num_chunks, run, &corrected->pilot);
   if (!chunks.ok()) return chunks.status();
   const double chunk_s = timer.ElapsedSeconds();
   StatusOr<BundlingResult> result =
-      BundleChunks(reader, options, *num_frames, std::move(*chunks));
+      BundleChunksCorrected(reader, corrected_options, corrected->estimate,
+                            *num_frames, std::move(*chunks));
   if (result.ok()) result->times.total_s += chunk_s;
   return result;
 }

@@ -10,7 +10,8 @@
 //  3. with frames.depth_timing.compensate the chained poses give the camera
 //     motion around each frame, and its keypoints' points and dense cache
 //     are moved from the depth image's time to the colour image's
-//     (frames/depth_timing.h);
+//     (frames/depth_timing.h; the offset corrected by offset_correction_s,
+//     which the bundler's pilot sets, depth_offset.h);
 //  4. the chunk is solved (sparse + dense depth, weight schedule per GN
 //     step); after each solve the pair with the largest max residual above
 //     local.max_residual loses its correspondences and the solve repeats; a
@@ -106,8 +107,22 @@ class ChunkStage {
   // chunks can run in any process. *frames is consumed (their dense caches
   // move into the result). InvalidArgument for inconsistent frames
   // (descriptor types); everything else about a frame is in the result.
-  StatusOr<ChunkResult> Run(int index, int first_frame,
-                            std::vector<StageFrame>* frames) const;
+  // With `matched` (consumed), step 1 is taken from there: the matches
+  // OffsetCosts gave for the same frames (matching does not depend on the
+  // depth-offset correction).
+  StatusOr<ChunkResult> Run(
+      int index, int first_frame, std::vector<StageFrame>* frames,
+      std::vector<PairCorrespondences>* matched = nullptr) const;
+
+  // The depth-offset pilot of this chunk (depth_offset.h): steps 1-2 over
+  // *frames as Run, then DepthOffsetCosts of the chained frames for each of
+  // `corrections` (offset_correction_s values, seconds); *matched (may be
+  // null) gets step 1's matches. *frames is left as it was. InvalidArgument
+  // as Run.
+  StatusOr<std::vector<double>> OffsetCosts(
+      int index, int first_frame, std::vector<StageFrame>* frames,
+      const std::vector<double>& corrections,
+      std::vector<PairCorrespondences>* matched = nullptr) const;
 
  private:
   const BundlingOptions& options_;

@@ -106,6 +106,7 @@ Json ReconstructionResult::ToJson() const {
   report["camera"] = camera;
   report["frames"] = static_cast<int>(b.frames.size());
   report["invalid_frames"] = b.num_invalid_frames;
+  report["depth_timing"] = DepthTimingJson(b.depth_timing);
   report["evaluation"] = EvaluationJson(evaluation);
   report["times"] = TimesJson(*this);
   report["fps"] = b.frames.size() / std::max(1e-9, total_s);
@@ -209,9 +210,13 @@ Status ReconstructionController::FuseAndMesh(
   StatusOr<TriangleMesh> extracted = TriangleMesh();
   Timer mesh_timer;
   try {
-    fusion_status = FuseFrames(
-        reader, result->bundling.frames, options_.bundling.front_end.frames,
-        options_.num_threads, options_.show_progress, &volume, &result->fusion);
+    // Each depth image is placed with the bundler's depth-offset correction.
+    FrameOptions frame_options = options_.bundling.front_end.frames;
+    frame_options.depth_timing.offset_correction_s =
+        result->bundling.depth_timing.applied_correction_s;
+    fusion_status = FuseFrames(reader, result->bundling.frames, frame_options,
+                               options_.num_threads, options_.show_progress,
+                               &volume, &result->fusion);
     mesh_timer.Restart();
     if (fusion_status.ok() && InterruptSignal() == 0) {
       extracted = ExtractMesh(volume, options_.mesh);

@@ -121,4 +121,22 @@ Json LevelSummaryJson(const LevelSummary& l) {
   return j;
 }
 
+Json DepthTimingJson(const DepthOffsetEstimate& e) {
+  Json j;
+  j["stamped_offset_ms"] = 1e3 * e.stamped_offset_s;
+  j["configured_correction_ms"] = 1e3 * e.configured_correction_s;
+  j["estimated"] = e.estimated;
+  if (e.estimated) {
+    j["estimated_correction_ms"] = 1e3 * e.estimated_correction_s;
+    j["standard_error_ms"] = 1e3 * e.standard_error_s;
+    j["cost_drop"] = e.cost_drop;
+  }
+  j["applied"] = e.applied;
+  j["applied_correction_ms"] = 1e3 * e.applied_correction_s;
+  j["pilot_chunks"] = e.num_pilot_chunks;
+  j["pilot_s"] = e.seconds;
+  j["reason"] = e.reason;
+  return j;
+}
+
 }  // namespace bundle

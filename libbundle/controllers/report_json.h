@@ -33,6 +33,10 @@ nlohmann::ordered_json ChunkSummaryJson(const ChunkSummary& chunk);
 // term weights were estimated, each solve's sigmas, rms, rows and weights.
 nlohmann::ordered_json LevelSummaryJson(const LevelSummary& level);
 
+// The depth-offset pilot's finding and what was applied (depth_offset.h),
+// milliseconds.
+nlohmann::ordered_json DepthTimingJson(const DepthOffsetEstimate& estimate);
+
 }  // namespace bundle
 
 #endif  // LIBBUNDLE_CONTROLLERS_REPORT_JSON_H_

@@ -130,9 +130,10 @@ TEST_F(ReconstructionControllerTest, ToJsonIsTheReport) {
   std::vector<std::string> keys;
   for (const auto& [key, value] : report.items()) keys.push_back(key);
   const std::vector<std::string> expected = {
-      "sequence",   "format", "camera",  "frames", "invalid_frames",
-      "evaluation", "times",  "fps",     "local",  "global",
-      "refine",     "chunks", "invalid", "fusion", "config"};
+      "sequence",     "format",     "camera", "frames",  "invalid_frames",
+      "depth_timing", "evaluation", "times",  "fps",     "local",
+      "global",       "refine",     "chunks", "invalid", "fusion",
+      "config"};
   EXPECT_EQ(keys, expected);
   EXPECT_EQ(report["sequence"], "small");
   EXPECT_EQ(report["frames"], kFrames);
