@@ -31,7 +31,7 @@ frames:
     max_depth_jump: 0.1         # m per m; dense warp blends depth only below this jump
     min_ray_normal_cos: 0.3     # keypoints: tangent-plane relift only above this ray/normal cosine
     offset_correction_s: 0.0    # s; added to every depth_timestamp - timestamp (the stamps' error)
-    estimate_offset: true       # estimate the correction from a pilot over a few chunks and apply it where the data supports it (bundler)
+    estimate_offset: false      # estimate the correction from a pilot over a few chunks and apply it where the data supports it (bundler)
     estimate_max_correction_s: 0.02  # s; the pilot's grid reaches this far either side
     estimate_step_s: 0.002      # s; spacing of the pilot's grid
     estimate_pilot_chunks: 6    # evenly spaced chunks the pilot matches (all if fewer)

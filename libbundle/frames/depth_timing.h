@@ -76,7 +76,12 @@ struct DepthTimingOptions {
   // offset_correction_s + [-estimate_max_correction_s,
   // +estimate_max_correction_s] in steps of estimate_step_s (seconds) and
   // applies the best one where the data supports it. Only with compensate.
-  bool estimate_offset = true;
+  // Off by default: on hand-held sequences (<= 0.5 m/s) it helps where the
+  // stamps are wrong and stays out where they are right, but on the fast
+  // synthetic presets (~2.4 m/s) it applied a wrong correction (regression
+  // loop ATE 0.60 -> 1.54 mm), and its estimates carry an unexplained
+  // -1.5 ms bias on truly late depth.
+  bool estimate_offset = false;
   double estimate_max_correction_s = 0.02;
   double estimate_step_s = 0.002;
   int estimate_pilot_chunks = 6;

@@ -151,6 +151,7 @@ void BundleBothWays(const SyntheticSequence& sequence,
                     DepthOffsetEstimate* estimate, double* ate_estimated,
                     double* ate_off) {
   BundlingOptions options = SmallBundlingOptions();
+  options.front_end.frames.depth_timing.estimate_offset = true;
   options.refine.enabled = false;
   const StatusOr<BundlingResult> estimated = RunBundling(sequence, options);
   ASSERT_TRUE(estimated.ok()) << estimated.status().message();
@@ -200,6 +201,7 @@ TEST(DepthOffsetBundling, SynchronisedWithOffsetStampsDoesNotHurt) {
   // Every shard and the merge recompute the same pilot: the same correction,
   // the same bundling as one process.
   BundlingOptions options = SmallBundlingOptions();
+  options.front_end.frames.depth_timing.estimate_offset = true;
   options.refine.enabled = false;
   const StatusOr<BundlingResult> sharded =
       testing::BundleFromShards(*sequence, options, {{0, 2}, {2, 4}});
