@@ -184,7 +184,9 @@ TEST(ComputeAte, ViewAlignmentPinsTheRotationAboutAStraightPath) {
         Vector3d(x, 0.002 * std::sin(7.0 * x), 0.002 * std::cos(5.0 * x)));
     gt.push_back(Stamped(k, pose));
     Pose3d noisy = moved * pose;
-    noisy.translation() += Vector3d(noise(rng), noise(rng), noise(rng));
+    // One draw per statement: the order of a call's arguments is unspecified
+    // (GCC and clang differ).
+    for (int a = 0; a < 3; ++a) noisy.translation()[a] += noise(rng);
     est.push_back(Stamped(k, noisy));
   }
   StatusOr<AteResult> ate = ComputeAte(gt, est);
@@ -198,7 +200,9 @@ TEST(ComputeAte, ViewAlignmentPinsTheRotationAboutAStraightPath) {
   const double by_views = misalignment_deg(ate->gt_from_est_views);
   std::cout << "misalignment: positions " << by_positions << " deg, views "
             << by_views << " deg\n";
-  EXPECT_GT(by_positions, 0.2);
+  // Measured with this seed: 0.17 deg by positions, 0.0005 deg by views.
+  EXPECT_GT(by_positions, 0.05);
+  EXPECT_GT(by_positions, 20.0 * by_views);
   EXPECT_LT(by_views, 0.02);
   EXPECT_EQ(ate->gt_from_est_views.scale, 1.0);
 
