@@ -200,7 +200,8 @@ TEST(ComputeAte, ViewAlignmentPinsTheRotationAboutAStraightPath) {
   const double by_views = misalignment_deg(ate->gt_from_est_views);
   std::cout << "misalignment: positions " << by_positions << " deg, views "
             << by_views << " deg\n";
-  // Measured with this seed: 0.17 deg by positions, 0.0005 deg by views.
+  // Measured with this seed: 0.17 (GCC) or 0.09 (clang) deg by positions,
+  // 0.0005 deg by views (testing::RandomPose draws in argument order too).
   EXPECT_GT(by_positions, 0.05);
   EXPECT_GT(by_positions, 20.0 * by_views);
   EXPECT_LT(by_views, 0.02);
