@@ -45,7 +45,7 @@ features:
   sift_contrast_threshold: 0.04  # SIFT: weaker DoG extrema are dropped
   sift_edge_threshold: 10.0     # SIFT: edge-like extrema (curvature ratio) are dropped
   sift_sigma: 1.6               # SIFT: blur of the base image
-  sift_first_octave: -1         # -1: scale space from the image doubled (Lowe); 0: from the image itself (a quarter of the cost, no keys below ~1.6 px scale)
+  sift_first_octave: 0          # -1: scale space from the image doubled (Lowe); 0: from the image itself (a quarter of the cost, no keys below ~1.6 px scale)
   sift_oversample: 2.0          # describe only the strongest this many x max_num_features detections; 0 = describe all
   orb_num_levels: 8             # ORB (Rublee et al. 2011), OpenCV defaults
   orb_scale_factor: 1.2         # ORB: scale between pyramid levels

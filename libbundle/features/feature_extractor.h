@@ -46,7 +46,7 @@ struct FeatureOptions {
   // Octave 0 detects and describes on the image halved (area average) with
   // OpenCV's doubled first octave: the same scale space up to the halving's
   // rounding, keys mapped back to full-resolution pixels and octaves.
-  int sift_first_octave = -1;
+  int sift_first_octave = 0;
   // Only the strongest ceil(sift_oversample * max_num_features) detections
   // (by response, before the mask and depth checks) get descriptors; the
   // other keys are dropped before OpenCV describes them. 0 = describe every

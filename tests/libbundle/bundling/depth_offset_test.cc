@@ -152,6 +152,10 @@ void BundleBothWays(const SyntheticSequence& sequence,
                     double* ate_off) {
   BundlingOptions options = SmallBundlingOptions();
   options.front_end.frames.depth_timing.estimate_offset = true;
+  // The pilot's figures below were measured with SIFT's doubled first
+  // octave: at 320x240 the default octave 0 keeps a quarter of the keys and
+  // the pilot's estimate on truly-late depth moves from ~1 to 3.5 ms.
+  options.front_end.features.sift_first_octave = -1;
   options.refine.enabled = false;
   const StatusOr<BundlingResult> estimated = RunBundling(sequence, options);
   ASSERT_TRUE(estimated.ok()) << estimated.status().message();
@@ -202,6 +206,10 @@ TEST(DepthOffsetBundling, SynchronisedWithOffsetStampsDoesNotHurt) {
   // the same bundling as one process.
   BundlingOptions options = SmallBundlingOptions();
   options.front_end.frames.depth_timing.estimate_offset = true;
+  // The pilot's figures below were measured with SIFT's doubled first
+  // octave: at 320x240 the default octave 0 keeps a quarter of the keys and
+  // the pilot's estimate on truly-late depth moves from ~1 to 3.5 ms.
+  options.front_end.features.sift_first_octave = -1;
   options.refine.enabled = false;
   const StatusOr<BundlingResult> sharded =
       testing::BundleFromShards(*sequence, options, {{0, 2}, {2, 4}});

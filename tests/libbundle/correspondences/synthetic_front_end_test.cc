@@ -259,8 +259,9 @@ TEST_F(SyntheticFrontEndTest, SelfSimilarLoopViewsGiveNoFalseLoopClosure) {
       EXPECT_EQ(num_neighbours, neighbours_without);
     } else {
       neighbours_without = num_neighbours;
-      // The scene really has the traps the check is for (8 measured).
-      EXPECT_GE(num_false, 4);
+      // The scene really has the traps the check is for (3 measured with
+      // SIFT's first octave 0, the default; 8 with the doubled octave).
+      EXPECT_GE(num_false, 3);
     }
   }
 }

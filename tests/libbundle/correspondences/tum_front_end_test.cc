@@ -181,7 +181,8 @@ TEST_F(TumFrontEndTest, AcceptedPairsAgreeWithGroundTruth) {
     const Frame& fj = (*compensated_)[Slot(pair.frame_j)];
     SCOPED_TRACE("pair " + std::to_string(pair.frame_i) + "-" +
                  std::to_string(pair.frame_j));
-    EXPECT_GT(fi.keypoints.size(), 500u);
+    // SIFT, first octave 0: 485 keys on frame 0, 337 on frame 250.
+    EXPECT_GT(fi.keypoints.size(), 300u);
     ASSERT_TRUE(raw_pair.accepted)
         << FilterStageName(raw_pair.stage) << ": " << raw_pair.reason;
     ASSERT_TRUE(pair.accepted)
