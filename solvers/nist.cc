@@ -83,7 +83,10 @@ class SymbolicNistCost final : public ceres::CostFunction {
 // The residual with derivatives by Ridders' method (Numerical Recipes'
 // dfridr): central differences at steps h0 / 1.4^k, k = 0..kLevels - 1,
 // extrapolated in a Neville tableau, keeping the estimate with the smallest
-// error and stopping when the error grows. h0 = 1e-3 max(|b_a|, 1e-3).
+// error and stopping when the error grows. h0 = 1e-3 |b_a| (1e-3 at
+// b_a = 0): relative, since StRD parameters run from 1e-7 (Hahn1's b7) to
+// 1e4, and an absolute floor of 1e-6 was as large as b7 itself (d/db7 off by
+// 16% at Hahn1's start 1).
 // (Ceres' RIDDERS with its default 1e-2 relative step got d/db3 of Eckerle4
 // wrong in the tails of the peak, and no single initial step of it served
 // every model.)
@@ -114,7 +117,7 @@ class NumericNistCost final : public ceres::CostFunction {
     constexpr double kShrink = 1.4;
     for (int a = 0; a < n; ++a) {
       const double x = parameters[0][a];
-      double h = 1e-3 * std::max(std::abs(x), 1e-3);
+      double h = x != 0.0 ? 1e-3 * std::abs(x) : 1e-3;
       double table[kLevels][kLevels];
       table[0][0] = (r(a, x + h) - r(a, x - h)) / (2.0 * h);
       double best = table[0][0];
