@@ -312,7 +312,7 @@ TEST(Nist, SymbolicHessianMatchesJetsOfTheSymbolicGradient) {
 TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
   const std::vector<std::string> files =
       NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
-  ASSERT_GE(files.size(), 4u);
+  ASSERT_GE(files.size(), 9u);
   int lm_solved = 0;
   int ceres_solved = 0;
   int total = 0;
@@ -342,14 +342,14 @@ TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
   EXPECT_GE(lm_solved, total - 1);
 }
 
-// The higher-difficulty files written for the tests are the StRD problems:
-// their certified values are the least-squares fit of their data (RSS to 9
-// digits, every parameter to LRE >= 6 from the certified start), so a
-// mistyped data value cannot pass.
+// The nine files written for the tests (the StRD problems the shared set
+// lacks) are the StRD problems: their certified values are the least-squares
+// fit of their data (RSS to 9 digits, every parameter to LRE >= 6 from the
+// certified start), so a mistyped data value cannot pass.
 TEST(Nist, TestFilesReproduceTheirCertifiedFit) {
   const std::vector<std::string> files =
       NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
-  ASSERT_GE(files.size(), 4u);
+  ASSERT_GE(files.size(), 9u);
   for (const std::string& file : files) {
     auto problem = ReadNistProblem(file);
     ASSERT_TRUE(problem.ok()) << problem.status().ToString();
