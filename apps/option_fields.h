@@ -66,6 +66,8 @@ void VisitFields(SolverOptions& o, V& v) {
           "reject steps with 2|a|/|v| above this");
   v.Field("lm_geodesic_step", &o.lm_geodesic_step,
           "relative finite-difference length of r_vv");
+  v.Field("lm_reject_evaporating_steps", &o.lm_reject_evaporating_steps,
+          "reject steps after which a parameter no longer moves r");
   v.Enum("trust_region", &o.trust_region, kTrustRegionNames,
          "levenberg_marquardt: damped steps or Powell's dogleg");
   v.Field("trust_region_initial_radius", &o.trust_region_initial_radius,

@@ -141,6 +141,7 @@ local:
     lm_geodesic_acceleration: false  # geodesic acceleration (Transtrum & Sethna 2012)
     lm_geodesic_max_ratio: 0.75  # reject steps with 2|a|/|v| above this
     lm_geodesic_step: 0.1       # relative finite-difference length of r_vv
+    lm_reject_evaporating_steps: false  # reject steps after which a parameter no longer moves r
     trust_region: levenberg_marquardt  # levenberg_marquardt: damped steps or Powell's dogleg
     trust_region_initial_radius: 10000.0  # dogleg: initial radius (D-scaled norm)
     line_search: wolfe          # gradient_descent, newton, bfgs: Armijo or strong Wolfe
@@ -204,6 +205,7 @@ global:
     lm_geodesic_acceleration: false  # geodesic acceleration (Transtrum & Sethna 2012)
     lm_geodesic_max_ratio: 0.75  # reject steps with 2|a|/|v| above this
     lm_geodesic_step: 0.1       # relative finite-difference length of r_vv
+    lm_reject_evaporating_steps: false  # reject steps after which a parameter no longer moves r
     trust_region: levenberg_marquardt  # levenberg_marquardt: damped steps or Powell's dogleg
     trust_region_initial_radius: 10000.0  # dogleg: initial radius (D-scaled norm)
     line_search: wolfe          # gradient_descent, newton, bfgs: Armijo or strong Wolfe
@@ -268,6 +270,7 @@ refine:
     lm_geodesic_acceleration: false  # geodesic acceleration (Transtrum & Sethna 2012)
     lm_geodesic_max_ratio: 0.75  # reject steps with 2|a|/|v| above this
     lm_geodesic_step: 0.1       # relative finite-difference length of r_vv
+    lm_reject_evaporating_steps: false  # reject steps after which a parameter no longer moves r
     trust_region: levenberg_marquardt  # levenberg_marquardt: damped steps or Powell's dogleg
     trust_region_initial_radius: 10000.0  # dogleg: initial radius (D-scaled norm)
     line_search: wolfe          # gradient_descent, newton, bfgs: Armijo or strong Wolfe

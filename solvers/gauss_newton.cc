@@ -1,10 +1,13 @@
-// Gauss-Newton, Levenberg-Marquardt (with the scalings, damping updates and
-// geodesic acceleration of solver_options.h) and Powell's dogleg on the
-// block-sparse normal equations.
+// Gauss-Newton, Levenberg-Marquardt (with the scalings, damping updates,
+// geodesic acceleration and evaporation guard of solver_options.h) and
+// Powell's dogleg on the block-sparse normal equations.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <optional>
+
+#include <glog/logging.h>
 
 #include "libbundle/util/timer.h"
 #include "solvers/internal/minimizers.h"
@@ -159,6 +162,58 @@ double ScaledNorm(const Eigen::VectorXd& d, const Eigen::VectorXd& x) {
   return std::sqrt((d.array() * x.array().square()).sum());
 }
 
+// lm_reject_evaporating_steps: which parameters still move the residuals in
+// double precision, sqrt(H_jj) m_j > eps |r| with |r| = sqrt(2 cost) and m_j
+// the largest |x_j| seen (+inf on a manifold: never evaporated).
+class EvaporationGuard {
+ public:
+  // Records an accepted point: its magnitudes join m, and which parameters
+  // move the residuals there.
+  void Accept(const NllsEvaluator& evaluator, const std::vector<double>& state,
+              const BlockSparseSymmetricMatrix& H, double cost) {
+    const Eigen::VectorXd magnitudes = evaluator.TangentMagnitudes(state);
+    largest_ =
+        largest_.size() == 0 ? magnitudes : largest_.cwiseMax(magnitudes);
+    moving_ = Moving(largest_, H, cost);
+  }
+  // Whether a parameter that moved the residuals at the last accepted point
+  // does not at the trial point `state` (linearised into H, cost).
+  bool Evaporates(const NllsEvaluator& evaluator,
+                  const std::vector<double>& state,
+                  const BlockSparseSymmetricMatrix& H, double cost) const {
+    const std::vector<bool> moving =
+        Moving(largest_.cwiseMax(evaluator.TangentMagnitudes(state)), H, cost);
+    for (size_t j = 0; j < moving.size(); ++j) {
+      if (moving_[j] && !moving[j]) return true;
+    }
+    return false;
+  }
+
+ private:
+  static std::vector<bool> Moving(const Eigen::VectorXd& largest,
+                                  const BlockSparseSymmetricMatrix& H,
+                                  double cost) {
+    const double rounding = std::numeric_limits<double>::epsilon() *
+                            std::sqrt(2.0 * std::max(cost, 0.0));
+    std::vector<bool> moving(largest.size());
+    for (int b = 0; b < H.num_block_rows(); ++b) {
+      const int size = H.block_size(b);
+      const double* block = H.BlockValues(H.DiagonalBlockIndex(b));
+      for (int k = 0; k < size; ++k) {
+        const int64_t j = H.block_offset(b) + k;
+        // NaN (0 * inf on a manifold) compares false: moving.
+        moving[j] =
+            !(std::sqrt(std::max(block[k * size + k], 0.0)) * largest[j] <=
+              rounding);
+      }
+    }
+    return moving;
+  }
+
+  Eigen::VectorXd largest_;
+  std::vector<bool> moving_;
+};
+
 void NormalEquationsSolver::UpdateScaling(const BlockSparseSymmetricMatrix& H,
                                           int64_t n, bool first,
                                           Eigen::VectorXd* scaling) {
@@ -241,6 +296,8 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
                         IsPlainLeastSquares(*problem, options_);
   const bool geodesic_off_by_loss =
       lm && !dogleg && options_.lm_geodesic_acceleration && !geodesic;
+  const bool guard_evaporation = lm && options_.lm_reject_evaporating_steps &&
+                                 IsPlainLeastSquares(*problem, options_);
   const bool store_jacobian = matrix_free || geodesic;
   const NllsEvaluator evaluator(problem, options_.num_threads,
                                 options_.override_loss
@@ -283,6 +340,9 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
   summary.per_iteration.push_back(start);
 
   std::vector<double> state = evaluator.GetState();
+  EvaporationGuard evaporation;
+  if (guard_evaporation) evaporation.Accept(evaluator, state, H, cost);
+  int num_evaporating_steps = 0;
   double lambda = options_.lm_initial_lambda;
   double nu = 2.0;
   double radius = options_.trust_region_initial_radius;
@@ -469,6 +529,20 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
           accept =
               model_decrease > 0.0 && rho > options_.lm_min_relative_decrease;
         }
+        if (accept && guard_evaporation) {
+          // Linearised at the trial point now; kept when the step is taken.
+          const Eigen::VectorXd kept_scaling = scaling;
+          linearized = linearize();
+          if (linearized && evaporation.Evaporates(
+                                evaluator, evaluator.GetState(), H, cost)) {
+            accept = false;
+            linearized = false;
+            ++num_evaporating_steps;
+            evaluator.SetState(state);
+            CHECK(linearize()) << "the current point linearised before";
+            scaling = kept_scaling;
+          }
+        }
       }
       if (accept && lm) {
         if (dogleg) {
@@ -519,6 +593,7 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
           summary.message = "gradient is not finite at the accepted point";
           break;
         }
+        if (guard_evaporation) evaporation.Accept(evaluator, state, H, cost);
         record.cost = cost;
         record.gradient_max_norm = gradient.lpNorm<Eigen::Infinity>();
         record.time_s = timer.ElapsedSeconds();
@@ -569,6 +644,11 @@ SolverSummary NormalEquationsSolver::Solve(NllsProblem* problem) {
   if (num_acceleration_rejections > 0) {
     summary.message += "; " + std::to_string(num_acceleration_rejections) +
                        " step(s) rejected by the geodesic acceleration ratio";
+  }
+  if (num_evaporating_steps > 0) {
+    summary.message += "; " + std::to_string(num_evaporating_steps) +
+                       " step(s) rejected: a parameter would have stopped "
+                       "moving the residuals (evaporated)";
   }
   if (geodesic_off_by_loss) {
     summary.message +=

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <glog/logging.h>
 
@@ -639,6 +640,23 @@ double NllsEvaluator::StateNorm(const std::vector<double>& state) {
   double sum = 0.0;
   for (double v : state) sum += v * v;
   return std::sqrt(sum);
+}
+
+Eigen::VectorXd NllsEvaluator::TangentMagnitudes(
+    const std::vector<double>& state) const {
+  CHECK_EQ(static_cast<int64_t>(state.size()), state_size_);
+  Eigen::VectorXd magnitudes(num_effective_parameters_);
+  for (int v = 0; v < NumVariableBlocks(); ++v) {
+    const auto& block = problem_->parameter_block(variable_block_[v]);
+    const int tangent_size =
+        block.manifold != nullptr ? block.manifold->TangentSize() : block.size;
+    for (int i = 0; i < tangent_size; ++i) {
+      magnitudes[tangent_offset_[v] + i] =
+          block.manifold != nullptr ? std::numeric_limits<double>::infinity()
+                                    : std::abs(state[state_offset_[v] + i]);
+    }
+  }
+  return magnitudes;
 }
 
 }  // namespace bundle

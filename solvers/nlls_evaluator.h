@@ -91,6 +91,11 @@ class NllsEvaluator {
                     const Eigen::VectorXd& delta) const;
   // |state|_2 (Euclidean norm of the ambient values).
   static double StateNorm(const std::vector<double>& state);
+  // Per tangent coordinate (size NumEffectiveParameters): |x_i| of `state`
+  // for a block without a manifold, whose tangent coordinates are its
+  // values; +infinity on a manifold block, whose tangent coordinates have no
+  // magnitude of their own.
+  Eigen::VectorXd TangentMagnitudes(const std::vector<double>& state) const;
 
   int num_threads() const { return num_threads_; }
 

@@ -160,6 +160,18 @@ struct SolverOptions {
   bool lm_geodesic_acceleration = false;
   double lm_geodesic_max_ratio = 0.75;
   double lm_geodesic_step = 0.1;
+  // Levenberg-Marquardt and dogleg: reject, like a step with a non-finite
+  // cost, a step after which a parameter that moved the residuals no longer
+  // does in double precision ("parameter evaporation", Transtrum, Machta &
+  // Sethna 2011), i.e. sqrt((J^T J)_jj) m_j <= eps |r| with m_j the largest
+  // |x_j| of the iterates and the trial point: the gradient and curvature in
+  // x_j are then zero to rounding, so the solver would stop on that plateau
+  // for good (BoxBOD's b2 from its start 1: one step to b2 = 84, where
+  // exp(-b2 x) < 1e-36). Costs a linearisation per rejected step. Plain
+  // least squares only, parameters on a manifold are not checked. Off by
+  // default: in bundling a Jacobian column legitimately vanishes when every
+  // residual of a point turns invalid (out of the image, no depth).
+  bool lm_reject_evaporating_steps = false;
   // solver.type = levenberg_marquardt: damped steps (levenberg_marquardt) or
   // Powell's dogleg in the trust region |D^(1/2) delta| <= radius (dogleg;
   // needs an exact linear solver: cholmod or dense).

@@ -342,6 +342,30 @@ TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
   EXPECT_GE(lm_solved, total - 1);
 }
 
+// BoxBOD (y = b1 (1 - exp(-b2 x))) from start 1, b = (1, 1): b1's column
+// is 1 - exp(-x) but b2's is b1 x exp(-x), small while b1 = 1, so the
+// scaled step that finally passes the gain-ratio test (after four overflows
+// towards negative b2) takes b2 to 84. There exp(-b2 x) < 1e-36: b2 no
+// longer moves the residuals in double precision and LM stops on the plateau
+// b1 = mean(y). The evaporation guard rejects that step; the next, more
+// damped ones keep b2 below 21 and it comes back to 0.547.
+TEST(Nist, EvaporationGuardSolvesBoxBodStart1) {
+  auto problem = ReadNistProblem(std::string(BUNDLE_SOURCE_DIR) +
+                                 "/tests/solvers/data/nist/BoxBOD.dat");
+  ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+  SolverOptions options = NistSolverOptions(SolverType::kLevenbergMarquardt);
+  options.lm_reject_evaporating_steps = true;
+  const NistFit guarded = FitNistProblem(*problem, 1, options);
+  EXPECT_TRUE(guarded.solved) << guarded.summary.BriefReport();
+  EXPECT_NE(guarded.summary.message.find("evaporated"), std::string::npos)
+      << guarded.summary.message;
+  options.lm_reject_evaporating_steps = false;
+  const NistFit plain = FitNistProblem(*problem, 1, options);
+  EXPECT_FALSE(plain.solved);
+  EXPECT_GT(plain.parameters[1], 50.0) << "b2 no longer evaporates?";
+  EXPECT_NEAR(plain.parameters[0], 172.5, 0.01) << "the mean of y";
+}
+
 // The nine files written for the tests (the StRD problems the shared set
 // lacks) are the StRD problems: their certified values are the least-squares
 // fit of their data (RSS to 9 digits, every parameter to LRE >= 6 from the

@@ -59,6 +59,11 @@ std::vector<NamedOptions> AllSolvers() {
   all.back().options.lm_geodesic_acceleration = true;
   add("dogleg", SolverType::kLevenbergMarquardt, LinearSolverType::kCholmod);
   all.back().options.trust_region = TrustRegion::kDogleg;
+  // Linearises at each trial point (reused when taken); poses are on their
+  // manifold, which the guard does not check.
+  add("lm_evaporation_guard", SolverType::kLevenbergMarquardt,
+      LinearSolverType::kCholmod);
+  all.back().options.lm_reject_evaporating_steps = true;
   add("newton", SolverType::kNewton, LinearSolverType::kPcg);
   add("bfgs", SolverType::kBfgs, LinearSolverType::kPcg);
   all.back().options.max_iterations = 500;
