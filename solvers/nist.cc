@@ -491,6 +491,7 @@ SolverOptions NistSolverOptions(SolverType type) {
   options.function_tolerance = 1e-15;
   options.gradient_tolerance = 1e-20;
   options.parameter_tolerance = 1e-15;
+  options.lm_reject_evaporating_steps = true;
   options.ceres_minimizer = CeresMinimizer::kLevenbergMarquardt;
   options.ceres_linear_solver = CeresLinearSolver::kDenseQr;
   options.num_threads = 1;

@@ -84,7 +84,10 @@ NistFit FitNistProblem(
     NistDerivatives derivatives = NistDerivatives::kAutomatic);
 
 // The options the nist command starts from for a solver type: tight
-// tolerances, many iterations, the dense linear solver, Ceres DENSE_QR.
+// tolerances, many iterations, the dense linear solver, Ceres DENSE_QR, and
+// Levenberg-Marquardt's evaporation guard (lm_reject_evaporating_steps: the
+// StRD models are plain least squares in unbounded parameters, where a step
+// that leaves a parameter without effect ends the fit on a plateau).
 SolverOptions NistSolverOptions(SolverType type);
 
 }  // namespace bundle

@@ -305,10 +305,11 @@ TEST(Nist, SymbolicHessianMatchesJetsOfTheSymbolicGradient) {
   }
 }
 
-// The default Levenberg-Marquardt (one set of options for every file) on the
-// higher-difficulty test files, against Ceres LM: MGH10 start 1 needs the
-// jacobi scaling (Marquardt's diag(J^T J) gave 1000 steps without
-// converging), BoxBOD start 1 stays unsolved by both (evaporation of b2).
+// The default Levenberg-Marquardt (one set of options for every file) solves
+// every start of the StRD files written for the tests, and at least as many
+// as Ceres LM: MGH10 start 1 needs the jacobi scaling (Marquardt's
+// diag(J^T J) gave 1000 steps without converging), BoxBOD start 1 the
+// evaporation guard (Ceres LM stops on the b2 plateau there).
 TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
   const std::vector<std::string> files =
       NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
@@ -330,16 +331,13 @@ TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
       std::printf("%-10s start %d lm LRE %5.2f (%4d it)  ceres LRE %5.2f\n",
                   problem->name.c_str(), start, lm.min_lre,
                   lm.summary.iterations, ceres.min_lre);
-      if (problem->name == "MGH10") {
-        EXPECT_TRUE(lm.solved)
-            << "MGH10 start " << start << " " << lm.summary.BriefReport();
-      }
+      EXPECT_TRUE(lm.solved) << problem->name << " start " << start << " LRE "
+                             << lm.min_lre << " " << lm.summary.BriefReport();
     }
   }
   std::printf("default lm solved %d of %d, ceres %d\n", lm_solved, total,
               ceres_solved);
   EXPECT_GE(lm_solved, ceres_solved);
-  EXPECT_GE(lm_solved, total - 1);
 }
 
 // BoxBOD (y = b1 (1 - exp(-b2 x))) from start 1, b = (1, 1): b1's column
@@ -354,7 +352,7 @@ TEST(Nist, EvaporationGuardSolvesBoxBodStart1) {
                                  "/tests/solvers/data/nist/BoxBOD.dat");
   ASSERT_TRUE(problem.ok()) << problem.status().ToString();
   SolverOptions options = NistSolverOptions(SolverType::kLevenbergMarquardt);
-  options.lm_reject_evaporating_steps = true;
+  ASSERT_TRUE(options.lm_reject_evaporating_steps);
   const NistFit guarded = FitNistProblem(*problem, 1, options);
   EXPECT_TRUE(guarded.solved) << guarded.summary.BriefReport();
   EXPECT_NE(guarded.summary.message.find("evaporated"), std::string::npos)
@@ -364,6 +362,32 @@ TEST(Nist, EvaporationGuardSolvesBoxBodStart1) {
   EXPECT_FALSE(plain.solved);
   EXPECT_GT(plain.parameters[1], 50.0) << "b2 no longer evaporates?";
   EXPECT_NEAR(plain.parameters[0], 172.5, 0.01) << "the mean of y";
+}
+
+// The guard only acts where a parameter evaporates: every other fit of every
+// file is bit for bit the one without it.
+TEST(Nist, EvaporationGuardChangesNoOtherFit) {
+  int guarded = 0;
+  for (const std::string& file : AllNistFiles()) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    for (int start : {1, 2}) {
+      SolverOptions options =
+          NistSolverOptions(SolverType::kLevenbergMarquardt);
+      const NistFit on = FitNistProblem(*problem, start, options);
+      options.lm_reject_evaporating_steps = false;
+      const NistFit off = FitNistProblem(*problem, start, options);
+      if (on.summary.message.find("evaporated") != std::string::npos) {
+        ++guarded;
+        EXPECT_FALSE(off.solved) << problem->name << " start " << start;
+        continue;
+      }
+      EXPECT_EQ(on.parameters, off.parameters)
+          << problem->name << " start " << start;
+      EXPECT_EQ(on.summary.iterations, off.summary.iterations);
+    }
+  }
+  EXPECT_EQ(guarded, 1) << "BoxBOD start 1 only";
 }
 
 // The nine files written for the tests (the StRD problems the shared set
