@@ -305,14 +305,15 @@ TEST(Nist, SymbolicHessianMatchesJetsOfTheSymbolicGradient) {
   }
 }
 
-// The default Levenberg-Marquardt (one set of options for every file) on the
-// higher-difficulty test files, against Ceres LM: MGH10 start 1 needs the
-// jacobi scaling (Marquardt's diag(J^T J) gave 1000 steps without
-// converging), BoxBOD start 1 stays unsolved by both (evaporation of b2).
+// The default Levenberg-Marquardt (one set of options for every file) solves
+// every start of the StRD files written for the tests, and at least as many
+// as Ceres LM: MGH10 start 1 needs the jacobi scaling (Marquardt's
+// diag(J^T J) gave 1000 steps without converging), BoxBOD start 1 the
+// evaporation guard (Ceres LM stops on the b2 plateau there).
 TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
   const std::vector<std::string> files =
       NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
-  ASSERT_GE(files.size(), 4u);
+  ASSERT_GE(files.size(), 9u);
   int lm_solved = 0;
   int ceres_solved = 0;
   int total = 0;
@@ -330,26 +331,73 @@ TEST(Nist, DefaultLmOnTheHigherDifficultyFiles) {
       std::printf("%-10s start %d lm LRE %5.2f (%4d it)  ceres LRE %5.2f\n",
                   problem->name.c_str(), start, lm.min_lre,
                   lm.summary.iterations, ceres.min_lre);
-      if (problem->name == "MGH10") {
-        EXPECT_TRUE(lm.solved)
-            << "MGH10 start " << start << " " << lm.summary.BriefReport();
-      }
+      EXPECT_TRUE(lm.solved) << problem->name << " start " << start << " LRE "
+                             << lm.min_lre << " " << lm.summary.BriefReport();
     }
   }
   std::printf("default lm solved %d of %d, ceres %d\n", lm_solved, total,
               ceres_solved);
   EXPECT_GE(lm_solved, ceres_solved);
-  EXPECT_GE(lm_solved, total - 1);
 }
 
-// The higher-difficulty files written for the tests are the StRD problems:
-// their certified values are the least-squares fit of their data (RSS to 9
-// digits, every parameter to LRE >= 6 from the certified start), so a
-// mistyped data value cannot pass.
+// BoxBOD (y = b1 (1 - exp(-b2 x))) from start 1, b = (1, 1): b1's column
+// is 1 - exp(-x) but b2's is b1 x exp(-x), small while b1 = 1, so the
+// scaled step that finally passes the gain-ratio test (after four overflows
+// towards negative b2) takes b2 to 84. There exp(-b2 x) < 1e-36: b2 no
+// longer moves the residuals in double precision and LM stops on the plateau
+// b1 = mean(y). The evaporation guard rejects that step; the next, more
+// damped ones keep b2 below 21 and it comes back to 0.547.
+TEST(Nist, EvaporationGuardSolvesBoxBodStart1) {
+  auto problem = ReadNistProblem(std::string(BUNDLE_SOURCE_DIR) +
+                                 "/tests/solvers/data/nist/BoxBOD.dat");
+  ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+  SolverOptions options = NistSolverOptions(SolverType::kLevenbergMarquardt);
+  ASSERT_TRUE(options.lm_reject_evaporating_steps);
+  const NistFit guarded = FitNistProblem(*problem, 1, options);
+  EXPECT_TRUE(guarded.solved) << guarded.summary.BriefReport();
+  EXPECT_NE(guarded.summary.message.find("evaporated"), std::string::npos)
+      << guarded.summary.message;
+  options.lm_reject_evaporating_steps = false;
+  const NistFit plain = FitNistProblem(*problem, 1, options);
+  EXPECT_FALSE(plain.solved);
+  EXPECT_GT(plain.parameters[1], 50.0) << "b2 no longer evaporates?";
+  EXPECT_NEAR(plain.parameters[0], 172.5, 0.01) << "the mean of y";
+}
+
+// The guard only acts where a parameter evaporates: every other fit of every
+// file is bit for bit the one without it.
+TEST(Nist, EvaporationGuardChangesNoOtherFit) {
+  int guarded = 0;
+  for (const std::string& file : AllNistFiles()) {
+    auto problem = ReadNistProblem(file);
+    ASSERT_TRUE(problem.ok()) << problem.status().ToString();
+    for (int start : {1, 2}) {
+      SolverOptions options =
+          NistSolverOptions(SolverType::kLevenbergMarquardt);
+      const NistFit on = FitNistProblem(*problem, start, options);
+      options.lm_reject_evaporating_steps = false;
+      const NistFit off = FitNistProblem(*problem, start, options);
+      if (on.summary.message.find("evaporated") != std::string::npos) {
+        ++guarded;
+        EXPECT_FALSE(off.solved) << problem->name << " start " << start;
+        continue;
+      }
+      EXPECT_EQ(on.parameters, off.parameters)
+          << problem->name << " start " << start;
+      EXPECT_EQ(on.summary.iterations, off.summary.iterations);
+    }
+  }
+  EXPECT_EQ(guarded, 1) << "BoxBOD start 1 only";
+}
+
+// The nine files written for the tests (the StRD problems the shared set
+// lacks) are the StRD problems: their certified values are the least-squares
+// fit of their data (RSS to 9 digits, every parameter to LRE >= 6 from the
+// certified start), so a mistyped data value cannot pass.
 TEST(Nist, TestFilesReproduceTheirCertifiedFit) {
   const std::vector<std::string> files =
       NistFiles(std::string(BUNDLE_SOURCE_DIR) + "/tests/solvers/data/nist");
-  ASSERT_GE(files.size(), 4u);
+  ASSERT_GE(files.size(), 9u);
   for (const std::string& file : files) {
     auto problem = ReadNistProblem(file);
     ASSERT_TRUE(problem.ok()) << problem.status().ToString();
