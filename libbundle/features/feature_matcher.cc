@@ -1,4 +1,5 @@
 #include "libbundle/features/feature_matcher.h"
+#include "libbundle/features/internal/descriptor_dots.h"
 #include "libbundle/util/validation.h"
 
 #include <algorithm>
@@ -67,9 +68,9 @@ void BruteForceTwoNearest(const cv::Mat& data, const cv::Mat& queries,
   Eigen::MatrixXf dots;  // num_data x block, column per query
   for (int q0 = 0; q0 < queries.rows; q0 += kBlock) {
     const int nq = std::min(kBlock, queries.rows - q0);
-    const Eigen::Map<const RowMatrix> query_map(queries.ptr<float>(q0), nq,
-                                                dim);
-    dots.noalias() = data_map * query_map.transpose();
+    dots.resize(num_data, nq);
+    internal::DescriptorDots(data.ptr<float>(), num_data, queries.ptr<float>(q0),
+                             nq, dim, dots.data());
     for (int q = 0; q < nq; ++q) {
       // Three smallest of |d|^2 - 2 q.d (|q|^2 is common to the row).
       int cand[3] = {-1, -1, -1};
