@@ -69,8 +69,8 @@ void BruteForceTwoNearest(const cv::Mat& data, const cv::Mat& queries,
   for (int q0 = 0; q0 < queries.rows; q0 += kBlock) {
     const int nq = std::min(kBlock, queries.rows - q0);
     dots.resize(num_data, nq);
-    internal::DescriptorDots(data.ptr<float>(), num_data, queries.ptr<float>(q0),
-                             nq, dim, dots.data());
+    internal::DescriptorDots(data.ptr<float>(), num_data,
+                             queries.ptr<float>(q0), nq, dim, dots.data());
     for (int q = 0; q < nq; ++q) {
       // Three smallest of |d|^2 - 2 q.d (|q|^2 is common to the row).
       int cand[3] = {-1, -1, -1};
