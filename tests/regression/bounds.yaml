@@ -7,28 +7,28 @@
 # (AteResult::gt_from_est_views). Lower a bound when a change improves its
 # measurement; the commit that raises one says why.
 synthetic_loop:  # 60 frames, 640x480, Kinect noise
-  ate_rmse_m: 0.0009               # measured 0.603 mm
-  rpe_translation_rmse_m: 0.0004   # 0.276 mm
-  rpe_rotation_rmse_deg: 0.014     # 0.0095 deg
-  mesh_mean_distance_m: 0.0013     # 0.97 mm
+  ate_rmse_m: 0.0009               # measured 0.645 mm
+  rpe_translation_rmse_m: 0.0004   # 0.265 mm
+  rpe_rotation_rmse_deg: 0.014     # 0.0104 deg
+  mesh_mean_distance_m: 0.0013     # 0.88 mm
   max_invalid_frames: 0
 synthetic_sweep:  # 40 frames, 320x240
-  ate_rmse_m: 0.0004               # 0.246 mm
-  rpe_translation_rmse_m: 0.00025  # 0.173 mm
-  rpe_rotation_rmse_deg: 0.02      # 0.0135 deg
+  ate_rmse_m: 0.0004               # 0.306 mm
+  rpe_translation_rmse_m: 0.00025  # 0.190 mm
+  rpe_rotation_rmse_deg: 0.02      # 0.0148 deg
   mesh_mean_distance_m: 0.0015     # 1.20 mm
   max_invalid_frames: 0
 synthetic_fast:  # 40 frames, 320x240
-  ate_rmse_m: 0.0006               # 0.412 mm
-  rpe_translation_rmse_m: 0.00035  # 0.247 mm
-  rpe_rotation_rmse_deg: 0.018     # 0.0128 deg
+  ate_rmse_m: 0.0006               # 0.390 mm
+  rpe_translation_rmse_m: 0.00035  # 0.266 mm
+  rpe_rotation_rmse_deg: 0.018     # 0.0148 deg
   mesh_mean_distance_m: 0.0015     # 1.22 mm
   max_invalid_frames: 0
 compare_synthetic_44:
-  keyframe_ate_rmse_m: 0.0012      # gn_pcg 0.857 mm, gn_cholmod 0.864 mm
+  keyframe_ate_rmse_m: 0.0008      # gn_pcg 0.581 mm, gn_cholmod 0.581 mm
 tum_fr1_xyz_300:  # ../shared/data; issue 15 asks for ATE <= 11 mm
-  ate_rmse_m: 0.011                # 10.27 mm
-  rpe_translation_rmse_m: 0.0047   # 4.49 mm
+  ate_rmse_m: 0.011                # 10.20 mm
+  rpe_translation_rmse_m: 0.0047   # 4.48 mm
   rpe_rotation_rmse_deg: 0.32      # 0.305 deg
   max_invalid_frames: 0
 # compare on tum_fr1_xyz_300 (compare_tum_regression_test): the global

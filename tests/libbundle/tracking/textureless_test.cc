@@ -32,7 +32,9 @@ namespace {
 constexpr double kAteBound = 0.004;         // metres
 constexpr double kSegmentMaxError = 0.007;  // metres
 constexpr int kPlainMaxKeypoints = 5;       // per frame in the segment
-constexpr int kTexturedMinKeypoints = 100;  // first and last frames
+// First and last frames: 88 and 132 at 320x240 with SIFT's default first
+// octave 0 (the doubled octave found over 100).
+constexpr int kTexturedMinKeypoints = 60;
 constexpr int kMinSegmentFrames = 15;
 
 SyntheticSequenceOptions HalfPlainOptions() {
