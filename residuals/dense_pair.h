@@ -32,7 +32,7 @@
 
 #include <Eigen/Core>
 
-#include "residuals/pose_manifold.h"
+#include "libbundle/geometry/pose_manifold.h"
 
 namespace bundle {
 

@@ -23,7 +23,7 @@
 #include <ceres/cost_function.h>
 #include <Eigen/Core>
 
-#include "residuals/pose_manifold.h"
+#include "libbundle/geometry/pose_manifold.h"
 #include "residuals/sparse_keypoint_residual.h"
 
 namespace bundle {

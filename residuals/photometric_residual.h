@@ -25,10 +25,10 @@
 #include <Eigen/Core>
 
 #include "libbundle/geometry/dense_frame.h"
+#include "libbundle/geometry/pose_manifold.h"
 #include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
 #include "residuals/point_to_plane_residual.h"
-#include "residuals/pose_manifold.h"
 
 namespace bundle {
 

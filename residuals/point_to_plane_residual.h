@@ -21,9 +21,9 @@
 #include <Eigen/Core>
 
 #include "libbundle/geometry/dense_frame.h"
+#include "libbundle/geometry/pose_manifold.h"
 #include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
-#include "residuals/pose_manifold.h"
 
 namespace bundle {
 

@@ -10,7 +10,7 @@
 #include <ceres/cost_function.h>
 #include <Eigen/Core>
 
-#include "residuals/pose_manifold.h"
+#include "libbundle/geometry/pose_manifold.h"
 
 namespace bundle {
 

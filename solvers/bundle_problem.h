@@ -5,13 +5,13 @@
 // over world_from_cam poses T (residuals/*.h for each term). Costs follow
 // Ceres: each residual block adds 0.5 * weight * rho(|r|^2).
 //
-// A problem holds the poses (7 parameters each, residuals/pose_manifold.h),
-// which are constant (the first pose by default: the gauge), the sparse
-// correspondences, the dense frames (one DenseFrame per pose, or none) and
-// the dense pairs, and the term weights and losses. BuildNllsProblem() turns
-// it into the generic problem every solver of solver.h minimises: the
-// hand-written solvers use the analytic Jacobians, Ceres the autodiff
-// functors, over the same residuals.
+// A problem holds the poses (7 parameters each,
+// libbundle/geometry/pose_manifold.h), which are constant (the first pose by
+// default: the gauge), the sparse correspondences, the dense frames (one
+// DenseFrame per pose, or none) and the dense pairs, and the term weights and
+// losses. BuildNllsProblem() turns it into the generic problem every solver of
+// solver.h minimises: the hand-written solvers use the analytic Jacobians,
+// Ceres the autodiff functors, over the same residuals.
 //
 // File format (Serialize / Deserialize), all little-endian,
 // doubles and floats as IEEE-754 bit patterns (so a round trip is

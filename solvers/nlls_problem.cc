@@ -1,8 +1,10 @@
 #include "solvers/nlls_problem.h"
 
+#include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
 #include <glog/logging.h>
 
-#include "residuals/pose_manifold.h"
+#include "libbundle/geometry/pose_manifold.h"
 
 namespace bundle {
 
@@ -12,7 +14,11 @@ void PoseManifold::Plus(const double* x, const double* delta,
 }
 
 ceres::Manifold* PoseManifold::CreateCeresManifold() const {
-  return CreateCeresPoseManifold();
+  using CeresPoseManifold =
+      ceres::ProductManifold<ceres::EigenQuaternionManifold,
+                             ceres::EuclideanManifold<3>>;
+  return new CeresPoseManifold(ceres::EigenQuaternionManifold(),
+                               ceres::EuclideanManifold<3>());
 }
 
 int NllsProblem::AddParameterBlock(double* values, int size,

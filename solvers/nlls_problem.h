@@ -40,7 +40,8 @@ class Manifold {
   virtual ceres::Manifold* CreateCeresManifold() const = 0;
 };
 
-// world_from_cam pose, 7 parameters, left update (residuals/pose_manifold.h).
+// world_from_cam pose, 7 parameters, left update
+// (libbundle/geometry/pose_manifold.h).
 class PoseManifold final : public Manifold {
  public:
   int AmbientSize() const override { return 7; }

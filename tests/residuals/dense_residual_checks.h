@@ -11,8 +11,8 @@
 
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
+#include "libbundle/geometry/pose_manifold.h"
 #include "residuals/dense_pair.h"
-#include "residuals/pose_manifold.h"
 #include "tests/residuals/jacobian_check.h"
 #include "tests/solvers/synthetic_scene.h"
 #include "tests/testing/testing.h"

@@ -1,6 +1,6 @@
 // Shared checks for the residual tests: analytic Jacobians (left tangent,
-// residuals/pose_manifold.h) against autodiff through PosePlus and against
-// central numeric differences.
+// libbundle/geometry/pose_manifold.h) against autodiff through PosePlus and
+// against central numeric differences.
 #ifndef TESTS_RESIDUALS_JACOBIAN_CHECK_H_
 #define TESTS_RESIDUALS_JACOBIAN_CHECK_H_
 
@@ -9,7 +9,7 @@
 #include <ceres/autodiff_cost_function.h>
 #include <Eigen/Core>
 
-#include "residuals/pose_manifold.h"
+#include "libbundle/geometry/pose_manifold.h"
 
 namespace bundle {
 namespace testing {

@@ -1,5 +1,6 @@
 bundle_add_test(SOURCE pose_test.cc DEPS Bundle::geometry Ceres::ceres)
 bundle_add_test(SOURCE dense_frame_test.cc DEPS Bundle::geometry Ceres::ceres)
+bundle_add_test(SOURCE pose_manifold_test.cc DEPS Bundle::geometry Ceres::ceres)
 foreach(name alignment_test camera_test epipolar_test)
   bundle_add_test(SOURCE ${name}.cc DEPS Bundle::geometry)
 endforeach()

@@ -2,21 +2,21 @@
 //
 // A pose parameter block is world_from_cam as 7 numbers: qx qy qz qw tx ty tz.
 //
-// Hand-written solvers (solvers/) and the analytic Jacobians in residuals/
-// use a LEFT update with a 6-vector delta = (dtheta, dt), rotation first:
+// The hand-written solvers (through PoseManifold, solvers/nlls_problem.h)
+// and the analytic Jacobians in residuals/ use a LEFT update with a 6-vector
+// delta = (dtheta, dt), rotation first:
 //   R <- Exp(dtheta) * R,   t <- t + dt
 // where dtheta is a rotation vector in the world frame (radians) and dt a
 // translation in metres. Every analytic Jacobian in residuals/ is the
 // derivative with respect to this delta at delta = 0.
 //
 // Ceres uses ProductManifold<EigenQuaternionManifold, EuclideanManifold<3>>
-// (its quaternion tangent is half a rotation vector, also on the left); both
-// parametrise the same poses, so the minima are the same.
-#ifndef RESIDUALS_POSE_MANIFOLD_H_
-#define RESIDUALS_POSE_MANIFOLD_H_
+// (its quaternion tangent is half a rotation vector, also on the left;
+// PoseManifold creates it); both parametrise the same poses, so the minima
+// are the same.
+#ifndef LIBBUNDLE_GEOMETRY_POSE_MANIFOLD_H_
+#define LIBBUNDLE_GEOMETRY_POSE_MANIFOLD_H_
 
-#include <ceres/manifold.h>
-#include <ceres/product_manifold.h>
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
@@ -41,16 +41,6 @@ void PosePlus(const T* x, const T* delta, T* x_plus) {
   for (int k = 0; k < 3; ++k) x_plus[4 + k] = x[4 + k] + delta[3 + k];
 }
 
-using CeresPoseManifold = ceres::ProductManifold<ceres::EigenQuaternionManifold,
-                                                 ceres::EuclideanManifold<3>>;
-
-// A new Ceres manifold for a pose block; the caller (or ceres::Problem) owns
-// it.
-inline ceres::Manifold* CreateCeresPoseManifold() {
-  return new CeresPoseManifold(ceres::EigenQuaternionManifold(),
-                               ceres::EuclideanManifold<3>());
-}
-
 namespace internal {
 
 // Rotation part of a 7-parameter pose as a matrix and its translation.
@@ -67,4 +57,4 @@ Eigen::Matrix<T, 3, 1> PoseTranslation(const T* pose) {
 }  // namespace internal
 }  // namespace bundle
 
-#endif  // RESIDUALS_POSE_MANIFOLD_H_
+#endif  // LIBBUNDLE_GEOMETRY_POSE_MANIFOLD_H_
