@@ -2,13 +2,20 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # bundle_add_test(SOURCE foo_test.cc DEPS Bundle::x ... [LABELS ...])
-# CTest name: <folder>/<stem>, e.g. tests/libbundle/tsdf/tsdf_volume_test.cc
-# -> tsdf/tsdf_volume_test, so `ctest -R tsdf/` selects a module.
+# CTest name: <folder>/<stem>, the folder relative to tests/ without a
+# leading libbundle/, e.g. tests/libbundle/tsdf/tsdf_volume_test.cc
+# -> tsdf/tsdf_volume_test and tests/solvers/nist/nist_test.cc
+# -> solvers/nist/nist_test, so `ctest -R tsdf/` selects a module and
+# `ctest -R solvers/` its sub-targets too. Target test_<folder>_<stem> with
+# '/' as '_', binary build/tests/<folder>/<stem>.
 function(bundle_add_test)
   cmake_parse_arguments(ARG "" "SOURCE;TIMEOUT" "DEPS;LABELS;ARGS" ${ARGN})
   get_filename_component(stem ${ARG_SOURCE} NAME_WE)
-  get_filename_component(folder ${CMAKE_CURRENT_SOURCE_DIR} NAME)
-  set(target test_${folder}_${stem})
+  file(RELATIVE_PATH folder ${PROJECT_SOURCE_DIR}/tests
+       ${CMAKE_CURRENT_SOURCE_DIR})
+  string(REGEX REPLACE "^libbundle/" "" folder "${folder}")
+  string(REPLACE "/" "_" target_folder "${folder}")
+  set(target test_${target_folder}_${stem})
   set(exclude "")
   if(BUNDLE_SANITIZE AND regression IN_LIST ARG_LABELS)
     # Regression tests measure the accuracy of the optimised build; the
