@@ -10,13 +10,13 @@
 // Every config is loaded and validated before any work (apps/
 // solver_config.h; exit 2 naming the file, key and allowed values). A
 // reference solve runs for every distinct robust loss among the configs
-// (solvers/bundle_reference.h: Levenberg-Marquardt + CHOLMOD to
-// convergence, then with the dense association frozen until it is at a
-// fixed point or no longer matters), so each
-// row has the gap of its final cost to an optimum of the same energy. A row
-// whose |gap| exceeds its config's compare.cost_tolerance is flagged, with
-// the reason (how the solver stopped, PCG steps cut at their iteration
-// limit, a reference that did not converge). Outputs (atomic):
+// (libbundle/bundling/problem/bundle_reference.h: Levenberg-Marquardt + CHOLMOD
+// to convergence, then with the dense association frozen until it is at a fixed
+// point or no longer matters), so each row has the gap of its final cost to an
+// optimum of the same energy. A row whose |gap| exceeds its config's
+// compare.cost_tolerance is flagged, with the reason (how the solver stopped,
+// PCG steps cut at their iteration limit, a reference that did not converge).
+// Outputs (atomic):
 //   compare.json / compare.csv / compare.md   the table (also printed)
 //   cost_vs_iteration.svg, cost_vs_time.svg    one curve per config
 //   poses/<config>.txt                        TUM, keyframe timestamps
@@ -46,6 +46,8 @@
 #include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
+#include "libbundle/bundling/problem/bundle_reference.h"
 #include "libbundle/eval/html_report.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "libbundle/io/config.h"
@@ -55,8 +57,6 @@
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
 #include "libbundle/util/timer.h"
-#include "solvers/bundle_problem.h"
-#include "solvers/bundle_reference.h"
 #include "solvers/solver.h"
 
 namespace bundle {
@@ -260,8 +260,9 @@ SolverSummary SolveFromStart(const SolverOptions& options,
   return Solve(options, &nlls);
 }
 
-// The reference of a config's loss (solvers/bundle_reference.h) from the
-// common start; leaves the problem's poses at the reference point.
+// The reference of a config's loss
+// (libbundle/bundling/problem/bundle_reference.h) from the common start; leaves
+// the problem's poses at the reference point.
 ReferenceSummary SolveReferenceFromStart(const SolverOptions& config,
                                          ComparisonProblem* p) {
   for (int i = 0; i < p->problem.NumPoses(); ++i) {

@@ -18,11 +18,11 @@
 #include "apps/commands.h"
 #include "apps/solver_config.h"
 #include "apps/third_party_log.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
 #include "libbundle/eval/html_report.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
-#include "solvers/bundle_problem.h"
 #include "solvers/solver.h"
 
 namespace bundle {

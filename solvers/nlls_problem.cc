@@ -1,25 +1,8 @@
 #include "solvers/nlls_problem.h"
 
-#include <ceres/manifold.h>
-#include <ceres/product_manifold.h>
 #include <glog/logging.h>
 
-#include "libbundle/geometry/pose_manifold.h"
-
 namespace bundle {
-
-void PoseManifold::Plus(const double* x, const double* delta,
-                        double* x_plus) const {
-  PosePlus(x, delta, x_plus);
-}
-
-ceres::Manifold* PoseManifold::CreateCeresManifold() const {
-  using CeresPoseManifold =
-      ceres::ProductManifold<ceres::EigenQuaternionManifold,
-                             ceres::EuclideanManifold<3>>;
-  return new CeresPoseManifold(ceres::EigenQuaternionManifold(),
-                               ceres::EuclideanManifold<3>());
-}
 
 int NllsProblem::AddParameterBlock(double* values, int size,
                                    std::shared_ptr<const Manifold> manifold) {

@@ -7,7 +7,8 @@
 //   0.5 * weight_k * sum_m rho_k(r_km^2)
 // so one block can hold many independent scalar residuals (all dense pixels
 // of a frame pair) without a heap object per residual. The bundling problem
-// (bundle_problem.h) and the NIST StRD fits (nist.h) are two users.
+// (libbundle/bundling/problem/bundle_problem.h) and the NIST StRD fits
+// (solvers/nist/nist.h) are two users.
 //
 // Ownership: the problem owns its terms and shares manifolds; it does NOT own
 // the parameter values (double* the caller keeps alive), as in ceres::Problem.
@@ -38,17 +39,6 @@ class Manifold {
                     double* x_plus) const = 0;
   // The matching Ceres manifold (caller owns), for the Ceres backend.
   virtual ceres::Manifold* CreateCeresManifold() const = 0;
-};
-
-// world_from_cam pose, 7 parameters, left update
-// (libbundle/geometry/pose_manifold.h).
-class PoseManifold final : public Manifold {
- public:
-  int AmbientSize() const override { return 7; }
-  int TangentSize() const override { return 6; }
-  void Plus(const double* x, const double* delta,
-            double* x_plus) const override;
-  ceres::Manifold* CreateCeresManifold() const override;
 };
 
 // One residual block.

@@ -1,8 +1,8 @@
 // One interface for every solver (COLMAP's BundleAdjuster pattern), created
 // from SolverOptions by a factory:
 //   gauss_newton / levenberg_marquardt (written here) with pcg | cholmod |
-//     dense linear solvers, on each block's manifold (left update for poses,
-//     libbundle/geometry/pose_manifold.h), robust losses by IRLS; LM with the
+//     dense linear solvers, on each block's manifold (Manifold of
+//     nlls_problem.h), robust losses by IRLS; LM with the
 //     scalings, damping updates and geodesic acceleration of
 //     solver_options.h, or Powell's dogleg (solver.trust_region);
 //   gradient_descent / bfgs / newton (line_search.cc): a direction and an

@@ -7,6 +7,7 @@ bundle_add_library(NAME bundling
     depth_offset.cc global_stage.cc propagation.cc refinement_stage.cc chunk_shard.cc
     bundler.cc
     reconstruction.cc
-  PUBLIC_DEPS Bundle::correspondences Bundle::solvers Bundle::tsdf Bundle::io
+  PUBLIC_DEPS Bundle::correspondences Bundle::bundle_problem Bundle::solvers
+    Bundle::tsdf Bundle::io
     Bundle::tracking
   PRIVATE_DEPS Bundle::util)

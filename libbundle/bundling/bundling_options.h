@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
+#include "libbundle/bundling/problem/bundle_problem.h"
 #include "libbundle/correspondences/front_end.h"
 #include "libbundle/tracking/icp.h"
-#include "solvers/bundle_problem.h"
 #include "solvers/solver_options.h"
 
 namespace bundle {

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
+#include "libbundle/bundling/problem/bundle_problem.h"
 #include "libbundle/correspondences/correspondence_filter.h"
 #include "libbundle/geometry/pose.h"
-#include "solvers/bundle_problem.h"
 #include "solvers/solver_summary.h"
 
 namespace bundle {

@@ -35,10 +35,10 @@
 #include "libbundle/bundling/bundling_options.h"
 #include "libbundle/bundling/bundling_summary.h"
 #include "libbundle/bundling/frame_stage.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
 #include "libbundle/frames/frame.h"
 #include "libbundle/geometry/pose.h"
 #include "libbundle/util/status.h"
-#include "solvers/bundle_problem.h"
 
 namespace bundle {
 

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "libbundle/bundling/bundling_options.h"
-#include "solvers/bundle_problem.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
 #include "solvers/solver_summary.h"
 
 namespace bundle {

@@ -11,7 +11,7 @@
 #include "libbundle/io/embedded_configs.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 #include "tests/testing/testing.h"
 
 #ifndef BUNDLE_SOURCE_DIR

@@ -14,7 +14,7 @@
 
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 #include "tests/testing/testing.h"
 
 namespace bundle {

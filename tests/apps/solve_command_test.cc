@@ -1,5 +1,5 @@
 // bundlekit solve end to end on a synthetic bundling problem with known
-// poses (tests/solvers/synthetic_scene.h) written by the test.
+// poses (tests/testing/synthetic_bundle.h) written by the test.
 #include <filesystem>
 #include <string>
 
@@ -8,7 +8,7 @@
 
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 #include "tests/testing/testing.h"
 
 namespace bundle {

@@ -1,11 +1,11 @@
 // Regression of `bundlekit compare` on real data (label regression): the
 // global keyframe problem of ../shared/data/tum_fr1_xyz_300 solved with
 // every config in configs/solvers. The reference of each loss must be a
-// converged optimum (solvers/bundle_reference.h: the smooth piece of the
-// frozen dense association minimised), and every row must be within its
-// compare.cost_tolerance of it or flagged by compare with a reason; at most
-// compare_tum_fr1_xyz_300.max_flagged rows may be flagged (bounds.yaml).
-// Skipped when the data is absent. Prints measured vs bound.
+// converged optimum (libbundle/bundling/problem/bundle_reference.h: the smooth
+// piece of the frozen dense association minimised), and every row must be
+// within its compare.cost_tolerance of it or flagged by compare with a reason;
+// at most compare_tum_fr1_xyz_300.max_flagged rows may be flagged
+// (bounds.yaml). Skipped when the data is absent. Prints measured vs bound.
 #include <algorithm>
 #include <cmath>
 #include <filesystem>

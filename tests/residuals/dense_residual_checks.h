@@ -14,7 +14,7 @@
 #include "libbundle/geometry/pose_manifold.h"
 #include "residuals/dense_pair.h"
 #include "tests/residuals/jacobian_check.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/dense_room.h"
 #include "tests/testing/testing.h"
 
 namespace bundle {

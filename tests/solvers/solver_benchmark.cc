@@ -1,8 +1,8 @@
-// Solver benchmarks on synthetic bundling problems (tests/solvers/
-// synthetic_scene.h): 50 / 200 / 1000 poses, sparse only and sparse + dense
-// (80x60 frames, every 4th pixel, depth + colour, neighbour pairs both ways).
-// Each run solves from the same perturbed start; counters report the final
-// cost, iterations, and seconds per iteration.
+// Solver benchmarks on synthetic bundling problems
+// (tests/testing/synthetic_bundle.h): 50 / 200 / 1000 poses, sparse only and
+// sparse + dense (80x60 frames, every 4th pixel, depth + colour, neighbour
+// pairs both ways). Each run solves from the same perturbed start; counters
+// report the final cost, iterations, and seconds per iteration.
 //   build-*/benchmarks/solver_benchmark --benchmark_filter='/200/1'
 // BM_TimeToSameCost solves with GN + PCG and with Ceres LM (sparse normal
 // Cholesky) from the same start and reports, for each, the wall time from
@@ -21,7 +21,7 @@
 
 #include "solvers/nlls_evaluator.h"
 #include "solvers/solver.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 
 namespace bundle {
 namespace {

@@ -7,8 +7,8 @@
 
 #include <gtest/gtest.h>
 
-#include "solvers/bundle_problem.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
+#include "tests/testing/synthetic_bundle.h"
 
 namespace bundle {
 namespace {

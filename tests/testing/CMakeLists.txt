@@ -1,7 +1,15 @@
-# Helpers shared by the tests: temp folders, shared-data lookup, random poses.
-add_library(bundle_testing STATIC testing.cc)
+# Helpers shared by the tests: temp folders, shared-data lookup, random poses,
+# the dense room fixture (dense_room.h).
+add_library(bundle_testing STATIC testing.cc dense_room.cc)
 target_include_directories(bundle_testing PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(bundle_testing PUBLIC Bundle::geometry GTest::gtest)
+
+# Synthetic bundling problems on the dense room (tests/testing/synthetic_bundle.h).
+if(TARGET Bundle::bundle_problem)
+  add_library(bundle_testing_problem STATIC synthetic_bundle.cc)
+  target_link_libraries(bundle_testing_problem
+    PUBLIC bundle_testing Bundle::bundle_problem)
+endif()
 
 # The synthetic scene as an in-memory fixture (tests/testing/synthetic.h).
 if(TARGET Bundle::synth)

@@ -23,14 +23,14 @@
 // its optimum. The reference cost is the lowest live cost of the points
 // above.
 // Problems without dense pairs need only step 1.
-#ifndef SOLVERS_BUNDLE_REFERENCE_H_
-#define SOLVERS_BUNDLE_REFERENCE_H_
+#ifndef LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_REFERENCE_H_
+#define LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_REFERENCE_H_
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "solvers/bundle_problem.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
 #include "solvers/solver_options.h"
 #include "solvers/solver_summary.h"
 
@@ -83,4 +83,4 @@ ReferenceSummary SolveReference(const BundleReferenceOptions& options,
 
 }  // namespace bundle
 
-#endif  // SOLVERS_BUNDLE_REFERENCE_H_
+#endif  // LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_REFERENCE_H_

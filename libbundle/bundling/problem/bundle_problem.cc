@@ -1,10 +1,12 @@
-#include "solvers/bundle_problem.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <memory>
 
+#include <ceres/manifold.h>
+#include <ceres/product_manifold.h>
 #include <glog/logging.h>
 
 #include "libbundle/util/byte_io.h"
@@ -17,6 +19,19 @@
 #include "solvers/nlls_evaluator.h"
 
 namespace bundle {
+
+void PoseManifold::Plus(const double* x, const double* delta,
+                        double* x_plus) const {
+  PosePlus(x, delta, x_plus);
+}
+
+ceres::Manifold* PoseManifold::CreateCeresManifold() const {
+  using CeresPoseManifold =
+      ceres::ProductManifold<ceres::EigenQuaternionManifold,
+                             ceres::EuclideanManifold<3>>;
+  return new CeresPoseManifold(ceres::EigenQuaternionManifold(),
+                               ceres::EuclideanManifold<3>());
+}
 namespace {
 
 // A two-pose analytic residual (Evaluate(pose_i, pose_j, r, J_i, J_j)) as a

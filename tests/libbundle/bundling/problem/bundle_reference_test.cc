@@ -1,4 +1,4 @@
-#include "solvers/bundle_reference.h"
+#include "libbundle/bundling/problem/bundle_reference.h"
 
 #include <iostream>
 
@@ -6,7 +6,7 @@
 
 #include "solvers/nlls_evaluator.h"
 #include "solvers/solver.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 
 namespace bundle {
 namespace {

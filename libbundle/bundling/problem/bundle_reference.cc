@@ -1,4 +1,4 @@
-#include "solvers/bundle_reference.h"
+#include "libbundle/bundling/problem/bundle_reference.h"
 
 #include <cmath>
 #include <optional>

@@ -1,7 +1,8 @@
-// Test fixtures for residuals/ and solvers/: dense caches rendered from an
-// analytic textured room, and synthetic bundling problems with known poses.
-#ifndef TESTS_SOLVERS_SYNTHETIC_SCENE_H_
-#define TESTS_SOLVERS_SYNTHETIC_SCENE_H_
+// Test fixtures: dense caches rendered from an analytic textured room, camera
+// loops inside it, and pose-list errors (geometry only; the bundling problems
+// built from them are in synthetic_bundle.h).
+#ifndef TESTS_TESTING_DENSE_ROOM_H_
+#define TESTS_TESTING_DENSE_ROOM_H_
 
 #include <random>
 #include <vector>
@@ -9,7 +10,6 @@
 #include "libbundle/geometry/camera.h"
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
-#include "solvers/bundle_problem.h"
 
 namespace bundle {
 namespace testing {
@@ -29,31 +29,6 @@ DenseFrame RenderRoom(const Pose3d& world_from_cam,
 // overlapping: world_from_cam for each frame.
 std::vector<Pose3d> LoopTrajectory(int num_poses, std::mt19937* rng);
 
-struct SyntheticBundleOptions {
-  int num_poses = 20;
-  int points_per_pair = 20;
-  // Extra random non-neighbour pairs (loop closures) per pose.
-  double loop_pairs_per_pose = 0.2;
-  double noise = 0.001;  // metres, std of each keypoint coordinate
-  double outlier_fraction = 0.0;
-  double outlier_offset = 0.3;  // metres, size of an outlier's error
-  bool dense = false;           // render 80x60 frames, neighbour pairs
-  int dense_width = 80;
-  int dense_height = 60;
-  double init_rotation_noise = 0.02;     // rad, std per axis
-  double init_translation_noise = 0.02;  // m, std per axis
-  unsigned seed = 1;
-};
-
-struct SyntheticBundle {
-  std::vector<Pose3d> truth;
-  BundleProblem problem;  // initial poses perturbed, pose 0 exact + constant
-};
-
-// True loop poses, noisy sparse correspondences (with outliers), optional
-// dense frames rendered at the true poses.
-SyntheticBundle MakeSyntheticBundle(const SyntheticBundleOptions& options);
-
 // Largest camera-centre distance (m) and rotation angle (rad) between two
 // pose lists.
 double MaxPositionError(const std::vector<Pose3d>& a,
@@ -64,4 +39,4 @@ double MaxRotationError(const std::vector<Pose3d>& a,
 }  // namespace testing
 }  // namespace bundle
 
-#endif  // TESTS_SOLVERS_SYNTHETIC_SCENE_H_
+#endif  // TESTS_TESTING_DENSE_ROOM_H_

@@ -1,4 +1,4 @@
-#include "solvers/bundle_problem.h"
+#include "libbundle/bundling/problem/bundle_problem.h"
 
 #include <array>
 #include <cmath>
@@ -15,7 +15,7 @@
 #include "residuals/sparse_keypoint_residual.h"
 #include "solvers/nlls_evaluator.h"
 #include "solvers/solver.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 #include "tests/testing/testing.h"
 
 namespace bundle {

@@ -5,13 +5,13 @@
 // over world_from_cam poses T (residuals/*.h for each term). Costs follow
 // Ceres: each residual block adds 0.5 * weight * rho(|r|^2).
 //
-// A problem holds the poses (7 parameters each,
-// libbundle/geometry/pose_manifold.h), which are constant (the first pose by
-// default: the gauge), the sparse correspondences, the dense frames (one
-// DenseFrame per pose, or none) and the dense pairs, and the term weights and
-// losses. BuildNllsProblem() turns it into the generic problem every solver of
-// solver.h minimises: the hand-written solvers use the analytic Jacobians,
-// Ceres the autodiff functors, over the same residuals.
+// A problem holds the poses (7 parameters each, on PoseManifold below), which
+// are constant (the first pose by default: the gauge), the sparse
+// correspondences, the dense frames (one DenseFrame per pose, or none) and
+// the dense pairs, and the term weights and losses. BuildNllsProblem() turns
+// it into the generic problem every solver of solvers/solver.h minimises: the
+// hand-written solvers use the analytic Jacobians, Ceres the autodiff
+// functors, over the same residuals.
 //
 // File format (Serialize / Deserialize), all little-endian,
 // doubles and floats as IEEE-754 bit patterns (so a round trip is
@@ -39,8 +39,8 @@
 //            color_gain
 //   char[4]  end marker "END."
 // A short file gives DataError naming the byte offset and the field.
-#ifndef SOLVERS_BUNDLE_PROBLEM_H_
-#define SOLVERS_BUNDLE_PROBLEM_H_
+#ifndef LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
+#define LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
 
 #include <array>
 #include <cstdint>
@@ -51,6 +51,7 @@
 
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
+#include "libbundle/geometry/pose_manifold.h"
 #include "libbundle/util/status.h"
 #include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
@@ -60,6 +61,18 @@
 #include "solvers/robust_loss.h"
 
 namespace bundle {
+
+// A world_from_cam pose block for the generic solvers: 7 parameters, the left
+// update of libbundle/geometry/pose_manifold.h, and Ceres'
+// ProductManifold<EigenQuaternionManifold, EuclideanManifold<3>>.
+class PoseManifold final : public Manifold {
+ public:
+  int AmbientSize() const override { return kPoseParameterSize; }
+  int TangentSize() const override { return kPoseTangentSize; }
+  void Plus(const double* x, const double* delta,
+            double* x_plus) const override;
+  ceres::Manifold* CreateCeresManifold() const override;
+};
 
 // A matched keypoint pair lifted to 3-D in each camera.
 struct SparseCorrespondence {
@@ -230,4 +243,4 @@ int64_t CountAssociationChanges(const BundleProblem::DenseAssociations& a,
 
 }  // namespace bundle
 
-#endif  // SOLVERS_BUNDLE_PROBLEM_H_
+#endif  // LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
