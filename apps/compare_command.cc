@@ -50,6 +50,7 @@
 #include "libbundle/bundling/problem/bundle_reference.h"
 #include "libbundle/eval/html_report.h"
 #include "libbundle/eval/trajectory_eval.h"
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/config.h"
 #include "libbundle/io/sequence.h"
 #include "libbundle/io/trajectory_io.h"
@@ -200,7 +201,7 @@ StatusOr<ComparisonProblem> BuildFromSequence(const CompareArgs& args,
 }
 
 StatusOr<ComparisonProblem> BuildFromFile(const std::string& path) {
-  StatusOr<BundleProblem> problem = BundleProblem::Read(path);
+  StatusOr<BundleProblem> problem = ReadBundleProblem(path);
   if (!problem.ok()) return problem.status();
   ComparisonProblem out;
   out.source = path;
@@ -546,7 +547,8 @@ Status RunCompare(const CompareArgs& args) {
   for (int i = 0; i < p.problem.NumPoses(); ++i) {
     p.problem.SetPose(i, p.initial[i]);
   }
-  BUNDLE_RETURN_IF_ERROR(p.problem.Write(JoinPath(args.out, "problem.bin")));
+  BUNDLE_RETURN_IF_ERROR(
+      WriteBundleProblem(JoinPath(args.out, "problem.bin"), p.problem));
   const TrajectoryErrors initial_errors = Evaluate(p, p.initial);
 
   // --- references (one per distinct loss), then every config

@@ -1,7 +1,7 @@
 // bundlekit reconstruct: the whole offline pipeline (DESIGN.md job 1), run by
 // the library's ReconstructionController (libbundle/controllers) — writing
 // trajectory.txt, mesh.ply, report.json, report.html and, with --save-problem,
-// global_problem.bin (BundleProblem::Write). Sharded: --chunks A:B runs the
+// global_problem.bin (WriteBundleProblem). Sharded: --chunks A:B runs the
 // frame and chunk stages of chunks [A, B) into a shard folder; --from-shards
 // runs the rest from the shards of every chunk (apps/shards.h); `bundlekit
 // plan` prints the ranges.
@@ -23,6 +23,7 @@
 #include "apps/tracking_config.h"
 #include "libbundle/bundling/bundler.h"
 #include "libbundle/controllers/reconstruction_controller.h"
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/camera_presets.h"
 #include "libbundle/io/config.h"
 #include "libbundle/io/ply.h"
@@ -213,8 +214,8 @@ class ReconstructOutputs : public ReconstructionObserver {
     BUNDLE_RETURN_IF_ERROR(
         WriteTumTrajectory(TrajectoryPath(), result.estimate));
     if (!args_.save_problem) return Status::Ok();
-    return result.bundling.global_problem.Write(
-        JoinPath(args_.out, "global_problem.bin"));
+    return WriteBundleProblem(JoinPath(args_.out, "global_problem.bin"),
+                              result.bundling.global_problem);
   }
 
   Status OnMeshed(const ReconstructionResult& result,

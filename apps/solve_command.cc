@@ -20,6 +20,7 @@
 #include "apps/third_party_log.h"
 #include "libbundle/bundling/problem/bundle_problem.h"
 #include "libbundle/eval/html_report.h"
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
@@ -58,7 +59,7 @@ Status RunSolve(const SolveArgs& args) {
   // Config first: a bad config stops before the problem is read.
   StatusOr<SolverConfig> config = LoadSolverConfig(args.config, args.sets);
   if (!config.ok()) return config.status();
-  StatusOr<BundleProblem> problem = BundleProblem::Read(args.problem);
+  StatusOr<BundleProblem> problem = ReadBundleProblem(args.problem);
   if (!problem.ok()) return problem.status();
   BUNDLE_RETURN_IF_ERROR(problem->Validate());
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));

@@ -1,9 +1,5 @@
 # Sequence readers/writers, trajectory formats, PLY, images, YAML config.
-file(GLOB BUNDLE_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
-if(NOT BUNDLE_IO_SOURCES)
-  return()
-endif()
-
+#
 # configs/**/*.yaml are compiled into the library (embedded_configs.h), so
 # presets and defaults work from any folder. A new or removed file re-runs
 # the configure step (CONFIGURE_DEPENDS); an edited one re-runs the embed.
@@ -29,6 +25,14 @@ add_custom_command(
   VERBATIM)
 
 bundle_add_library(NAME io
-  SOURCES ${BUNDLE_IO_SOURCES} ${embedded_cc}
+  SOURCES camera_presets.cc config.cc config_fields.cc
+    embedded_configs_lookup.cc folder_sequences.cc image_io.cc ply.cc
+    sens_io.cc sequence.cc trajectory_io.cc tum_sequence.cc ${embedded_cc}
   PUBLIC_DEPS Bundle::geometry opencv_core
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json ZLIB::ZLIB)
+
+# The file format of the bundling problem (bundle_problem_io.h): its own
+# target, so Bundle::io (below frames) does not link the solver stack.
+bundle_add_library(NAME problem_io
+  SOURCES bundle_problem_io.cc
+  PUBLIC_DEPS Bundle::bundle_problem Bundle::util)

@@ -12,7 +12,7 @@ bundle_add_test(SOURCE match_command_test.cc
 add_dependencies(test_apps_match_command_test bundlekit)
 foreach(name solve_command_test compare_command_test)
   bundle_add_test(SOURCE ${name}.cc
-    DEPS Bundle::io Bundle::util bundle_testing_problem
+    DEPS Bundle::io Bundle::util Bundle::problem_io bundle_testing_problem
          nlohmann_json::nlohmann_json
     ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
   add_dependencies(test_apps_${name} bundlekit)
@@ -20,7 +20,7 @@ foreach(name solve_command_test compare_command_test)
     PRIVATE BUNDLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endforeach()
 bundle_add_test(SOURCE report_browser_test.cc
-  DEPS Bundle::io Bundle::util bundle_testing_problem opencv_imgcodecs
+  DEPS Bundle::io Bundle::util Bundle::problem_io bundle_testing_problem opencv_imgcodecs
   ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
 add_dependencies(test_apps_report_browser_test bundlekit)
 # Config mapping of the front end (compiled in: apps/ has no library).

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/embedded_configs.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
@@ -47,8 +48,9 @@ class CompareCommandTest : public ::testing::Test {
     options.num_poses = 10;
     options.noise = 0.0005;
     problem_ = dir_.File("problem.bin");
-    ASSERT_TRUE(
-        testing::MakeSyntheticBundle(options).problem.Write(problem_).ok());
+    ASSERT_TRUE(WriteBundleProblem(
+                    problem_, testing::MakeSyntheticBundle(options).problem)
+                    .ok());
   }
 
   testing::ScopedTempDir dir_;

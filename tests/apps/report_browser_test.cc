@@ -12,6 +12,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
 #include "tests/testing/synthetic_bundle.h"
@@ -97,8 +98,8 @@ TEST(ReportBrowser, CompareReportShowsConvergencePlots) {
   testing::ScopedTempDir dir;
   testing::SyntheticBundleOptions options;
   options.num_poses = 10;
-  ASSERT_TRUE(testing::MakeSyntheticBundle(options)
-                  .problem.Write(dir.File("p.bin"))
+  ASSERT_TRUE(WriteBundleProblem(dir.File("p.bin"),
+                                 testing::MakeSyntheticBundle(options).problem)
                   .ok());
   const testing::CommandResult run = testing::RunCommand(
       Binary() + " compare " + dir.File("p.bin") +

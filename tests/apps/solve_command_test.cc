@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
 #include "tests/testing/synthetic_bundle.h"
@@ -32,7 +33,7 @@ class SolveCommandTest : public ::testing::Test {
     options.noise = 0.0005;
     bundle_ = testing::MakeSyntheticBundle(options);
     problem_ = dir_.File("problem.bin");
-    ASSERT_TRUE(bundle_.problem.Write(problem_).ok());
+    ASSERT_TRUE(WriteBundleProblem(problem_, bundle_.problem).ok());
   }
 
   testing::ScopedTempDir dir_;

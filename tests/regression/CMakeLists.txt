@@ -9,7 +9,7 @@ target_compile_definitions(test_regression_reconstruct_regression_test
 target_include_directories(test_regression_reconstruct_regression_test
   PRIVATE ${PROJECT_SOURCE_DIR})
 bundle_add_test(SOURCE compare_regression_test.cc
-  DEPS Bundle::io Bundle::util bundle_testing_problem
+  DEPS Bundle::io Bundle::util Bundle::problem_io bundle_testing_problem
        nlohmann_json::nlohmann_json
   ARGS $<TARGET_FILE:bundlekit> LABELS regression TIMEOUT 600)
 add_dependencies(test_regression_compare_regression_test bundlekit)

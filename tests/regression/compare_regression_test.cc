@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/config.h"
 #include "libbundle/util/file_util.h"
 #include "tests/testing/synthetic_bundle.h"
@@ -77,7 +78,7 @@ TEST(CompareRegression, EverySolverConfigReachesTheReferenceCost) {
   options.seed = 7;
   testing::SyntheticBundle bundle = testing::MakeSyntheticBundle(options);
   bundle.problem.terms().dense_pixel_stride = 3;
-  ASSERT_TRUE(bundle.problem.Write(dir.File("problem.bin")).ok());
+  ASSERT_TRUE(WriteBundleProblem(dir.File("problem.bin"), bundle.problem).ok());
   const testing::CommandResult run = testing::RunCommand(
       Binary() + " compare " + dir.File("problem.bin") + SolverConfigFiles() +
       " --out " + dir.File("out") + " 2>&1");

@@ -13,32 +13,7 @@
 // hand-written solvers use the analytic Jacobians, Ceres the autodiff
 // functors, over the same residuals.
 //
-// File format (Serialize / Deserialize), all little-endian,
-// doubles and floats as IEEE-754 bit patterns (so a round trip is
-// bit-exact):
-//   char[8]  magic "BNDLPROB"
-//   u32      version (= 3; versions 1 and 2, without the later fields, are
-//            read too, their colour term as gradient magnitude without gain)
-//   u32      num_poses;  per pose: f64[7] qx qy qz qw tx ty tz, u8 constant
-//   terms:   f64 sparse_weight, depth_weight, colour_weight;
-//            3 x (u32 loss type 0 l2 1 huber 2 cauchy 3 tukey, f64 scale)
-//            for sparse, depth, colour; f64 dense max_distance,
-//            min_normal_dot, max_depth_difference; i32 dense_pixel_stride;
-//            v2: u8 sparse_noise_aware, f64 axial_sigma_at_1m,
-//            lateral_sigma_at_1m, min_sigma, u8 normalize_terms;
-//            v3: u8 photometric_signal (0 intensity, 1 gradient magnitude)
-//   u64      num_sparse;  per: i32 frame_i, i32 frame_j, f64[3] point_in_cam_i,
-//            f64[3] point_in_cam_j
-//   u32      num_dense_frames (0 or num_poses);  per frame: i32 width,
-//            i32 height; camera: u32 name length, name bytes, i32 width,
-//            i32 height, f64 fx fy cx cy k1 k2 p1 p2 k3; u8 channel flags
-//            (1 normals, 2 intensity, 4 gradient_u, 8 gradient_v);
-//            f32[w*h] depth; then the flagged channels in that order
-//            (normals as f32[3*w*h] x y z per pixel)
-//   u64      num_dense_pairs;  per: i32 frame_i, i32 frame_j; v3: f64
-//            color_gain
-//   char[4]  end marker "END."
-// A short file gives DataError naming the byte offset and the field.
+// Its file format: libbundle/io/bundle_problem_io.h.
 #ifndef LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
 #define LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
 
@@ -218,13 +193,6 @@ class BundleProblem {
     BlockSparseSymmetricMatrix normal_equations;
   };
   bool Linearize(int num_threads, Linearization* out) const;
-
-  Status Write(const std::string& path) const;
-  static StatusOr<BundleProblem> Read(const std::string& path);
-  // The bytes of the file format (Write = atomic write of these).
-  std::string Serialize() const;
-  static StatusOr<BundleProblem> Deserialize(const std::string& bytes,
-                                             const std::string& source);
 
  private:
   // Mutable: the NllsProblem's blocks point here and solvers write them.

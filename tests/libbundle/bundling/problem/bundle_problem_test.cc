@@ -3,13 +3,11 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
-#include <cstring>
 #include <memory>
 #include <random>
 
 #include <gtest/gtest.h>
 
-#include "libbundle/util/file_util.h"
 #include "residuals/photometric_residual.h"
 #include "residuals/point_to_plane_residual.h"
 #include "residuals/sparse_keypoint_residual.h"
@@ -30,49 +28,6 @@ testing::SyntheticBundle SmallDenseBundle() {
   synth.dense_height = 15;
   synth.outlier_fraction = 0.2;
   return testing::MakeSyntheticBundle(synth);
-}
-
-TEST(BundleProblem, FileRoundTripIsBitExact) {
-  testing::SyntheticBundle bundle = SmallDenseBundle();
-  BundleProblem& problem = bundle.problem;
-  problem.terms().depth_loss = {LossType::kHuber, 0.05};
-  problem.terms().color_weight = 0.25;
-  problem.terms().dense_pixel_stride = 2;
-  problem.terms().sparse_noise_aware = true;
-  problem.terms().sparse_noise.axial_sigma_at_1m = 0.003;
-  problem.terms().normalize_terms = true;
-  problem.SetConstant(2, true);
-  testing::ScopedTempDir dir;
-  ASSERT_TRUE(problem.Write(dir.File("problem.bin")).ok());
-  StatusOr<BundleProblem> read = BundleProblem::Read(dir.File("problem.bin"));
-  ASSERT_TRUE(read.ok()) << read.status().ToString();
-  EXPECT_EQ(read->Serialize(), problem.Serialize());
-  EXPECT_EQ(read->NumPoses(), problem.NumPoses());
-  EXPECT_TRUE(read->IsConstant(0));
-  EXPECT_TRUE(read->IsConstant(2));
-  EXPECT_FALSE(read->IsConstant(1));
-  EXPECT_EQ(read->sparse().size(), problem.sparse().size());
-  EXPECT_EQ(read->terms().depth_loss.type, LossType::kHuber);
-  EXPECT_EQ(read->terms().color_weight, 0.25);
-  EXPECT_TRUE(read->terms().sparse_noise_aware);
-  EXPECT_EQ(read->terms().sparse_noise.axial_sigma_at_1m, 0.003);
-  EXPECT_TRUE(read->terms().normalize_terms);
-  // NaN gradients on the border survive bit for bit.
-  const DenseFrame& a = problem.dense_frames()[1];
-  const DenseFrame& b = read->dense_frames()[1];
-  ASSERT_EQ(a.gradient_u.size(), b.gradient_u.size());
-  EXPECT_EQ(std::memcmp(a.gradient_u.data(), b.gradient_u.data(),
-                        4 * a.gradient_u.size()),
-            0);
-  for (int i = 0; i < problem.NumPoses(); ++i) {
-    EXPECT_EQ(read->pose(i).translation(), problem.pose(i).translation());
-  }
-  // The same costs from the read problem.
-  BundleProblem::Linearization x;
-  BundleProblem::Linearization y;
-  ASSERT_TRUE(problem.Linearize(1, &x));
-  ASSERT_TRUE(read->Linearize(1, &y));
-  EXPECT_EQ(x.cost, y.cost);
 }
 
 // A frame recorded with 30 % less exposure: the colour cost at the true
@@ -262,39 +217,6 @@ TEST(BundleProblem, TermSigmasRecoverInjectedDenseNoise) {
   EXPECT_NEAR(sigmas.depth_rms, depth_sigma, 0.05 * depth_sigma);
   EXPECT_NEAR(sigmas.color_rms, color_sigma, 0.05 * color_sigma);
   EXPECT_EQ(sigmas.sparse_rows, 0);
-}
-
-TEST(BundleProblem, TruncatedOrCorruptFilesFailWithTheOffset) {
-  testing::SyntheticBundle bundle = SmallDenseBundle();
-  const std::string bytes = bundle.problem.Serialize();
-  for (size_t cut : {size_t{0}, size_t{5}, size_t{12}, size_t{100},
-                     bytes.size() / 2, bytes.size() - 1}) {
-    StatusOr<BundleProblem> read =
-        BundleProblem::Deserialize(bytes.substr(0, cut), "cut.bin");
-    ASSERT_FALSE(read.ok()) << cut;
-    EXPECT_EQ(read.status().code(), StatusCode::kDataError);
-    if (cut >= 8) {
-      EXPECT_NE(read.status().message().find("byte offset"), std::string::npos)
-          << read.status().message();
-    }
-  }
-  std::string wrong = bytes;
-  wrong[0] = 'X';
-  EXPECT_NE(BundleProblem::Deserialize(wrong, "x.bin")
-                .status()
-                .message()
-                .find("not a bundle problem"),
-            std::string::npos);
-  std::string trailing = bytes + "!";
-  EXPECT_FALSE(BundleProblem::Deserialize(trailing, "t.bin").ok());
-  // A pose index out of range is caught by Validate.
-  testing::SyntheticBundle bad = SmallDenseBundle();
-  bad.problem.sparse()[0].frame_j = 99;
-  StatusOr<BundleProblem> read =
-      BundleProblem::Deserialize(bad.problem.Serialize(), "bad.bin");
-  ASSERT_FALSE(read.ok());
-  EXPECT_NE(read.status().message().find("sparse correspondence 0"),
-            std::string::npos);
 }
 
 TEST(BundleProblem, GradientMatchesNumericDifferencesAndIsDeterministic) {
