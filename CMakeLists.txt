@@ -94,7 +94,7 @@ set(BUNDLE_MODULES
     libbundle/util libbundle/geometry libbundle/io libbundle/eval
     libbundle/synth libbundle/frames libbundle/features
     libbundle/correspondences libbundle/tracking residuals solvers
-    libbundle/bundling/problem libbundle/tsdf libbundle/bundling
+    solvers/nist libbundle/bundling/problem libbundle/tsdf libbundle/bundling
     libbundle/controllers apps)
 foreach(module IN LISTS BUNDLE_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)

@@ -12,7 +12,7 @@ bundle_own_precompiled_headers(bundlekit EXTRA <CLI/CLI.hpp>)
 target_link_libraries(bundlekit PRIVATE CLI11::CLI11 Ceres::ceres
   Bundle::controllers Bundle::bundling
   Bundle::util Bundle::geometry Bundle::synth Bundle::io Bundle::solvers
-  Bundle::bundle_problem Bundle::problem_io
+  Bundle::bundle_problem Bundle::problem_io Bundle::nist
   Bundle::eval Bundle::correspondences Bundle::tracking Bundle::frames
   opencv_imgproc opencv_imgcodecs
   nlohmann_json::nlohmann_json)

@@ -1,5 +1,5 @@
 // bundlekit nist: fits NIST StRD nonlinear regression problems with one of
-// the solvers and scores them by the log relative error (solvers/nist.h).
+// the solvers and scores them by the log relative error (solvers/nist/nist.h).
 //   bundlekit nist FILE.dat... [--solver lm|gn|lbfgs|ceres|gd|newton|bfgs]
 //                              [--derivatives numeric|auto|symbolic]
 //                              [--config FILE] [--set solver.key=value]...
@@ -16,7 +16,7 @@
 #include "apps/pipeline_config.h"
 #include "apps/third_party_log.h"
 #include "libbundle/io/config.h"
-#include "solvers/nist.h"
+#include "solvers/nist/nist.h"
 #include "solvers/solver_options.h"
 
 namespace bundle {

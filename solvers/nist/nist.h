@@ -7,14 +7,14 @@
 // "lhs = rhs + e" gives one residual per observation, r = lhs(data) -
 // rhs(b, data) (e is the error term, read as 0); other lines "name = number"
 // (Roszman1's pi) define constants.
-#ifndef SOLVERS_NIST_H_
-#define SOLVERS_NIST_H_
+#ifndef SOLVERS_NIST_NIST_H_
+#define SOLVERS_NIST_NIST_H_
 
 #include <string>
 #include <vector>
 
 #include "libbundle/util/status.h"
-#include "solvers/expression.h"
+#include "solvers/nist/expression.h"
 #include "solvers/solver_options.h"
 #include "solvers/solver_summary.h"
 
@@ -92,4 +92,4 @@ SolverOptions NistSolverOptions(SolverType type);
 
 }  // namespace bundle
 
-#endif  // SOLVERS_NIST_H_
+#endif  // SOLVERS_NIST_NIST_H_

@@ -1,4 +1,4 @@
-#include "solvers/expression.h"
+#include "solvers/nist/expression.h"
 
 #include <cctype>
 #include <cstdio>

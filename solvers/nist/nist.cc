@@ -1,4 +1,4 @@
-#include "solvers/nist.h"
+#include "solvers/nist/nist.h"
 
 #include <algorithm>
 #include <cmath>

@@ -14,8 +14,8 @@
 // sqrt, sin, cos, tan, atan / arctan. Names are looked up first among the
 // parameters, then the data variables, then the constants (pi is predefined);
 // any other name is an error naming it.
-#ifndef SOLVERS_EXPRESSION_H_
-#define SOLVERS_EXPRESSION_H_
+#ifndef SOLVERS_NIST_EXPRESSION_H_
+#define SOLVERS_NIST_EXPRESSION_H_
 
 #include <cmath>
 #include <map>
@@ -163,4 +163,4 @@ class Expression {
 
 }  // namespace bundle
 
-#endif  // SOLVERS_EXPRESSION_H_
+#endif  // SOLVERS_NIST_EXPRESSION_H_
