@@ -1,4 +1,4 @@
-#include "solvers/pcg.h"
+#include "solvers/internal/pcg.h"
 
 #include <cmath>
 #include <random>
@@ -6,9 +6,10 @@
 #include <gtest/gtest.h>
 #include <Eigen/Cholesky>
 
-#include "solvers/sparse_cholesky.h"
+#include "solvers/internal/sparse_cholesky.h"
 
 namespace bundle {
+namespace internal {
 namespace {
 
 // A random SPD block tridiagonal matrix with 6x6 blocks plus a loop block.
@@ -129,4 +130,5 @@ TEST(Pcg, IndefiniteMatrixIsReported) {
 }
 
 }  // namespace
+}  // namespace internal
 }  // namespace bundle

@@ -2,8 +2,8 @@
 // PCG serves the assembled block-sparse normal equations and the matrix-free
 // J^T (J p) product (Ceres' ConjugateGradientsSolver pattern). The caller
 // supplies the scratch vectors, reused across solves.
-#ifndef SOLVERS_PCG_H_
-#define SOLVERS_PCG_H_
+#ifndef SOLVERS_INTERNAL_PCG_H_
+#define SOLVERS_INTERNAL_PCG_H_
 
 #include <cstdint>
 #include <string>
@@ -14,6 +14,7 @@
 #include "solvers/block_sparse_matrix.h"
 
 namespace bundle {
+namespace internal {
 
 // y = A x for a symmetric positive (semi-)definite A of size Size().
 class LinearOperator {
@@ -89,6 +90,7 @@ class BlockJacobiPreconditioner final : public LinearOperator {
   std::vector<Eigen::MatrixXd> inverses_;
 };
 
+}  // namespace internal
 }  // namespace bundle
 
-#endif  // SOLVERS_PCG_H_
+#endif  // SOLVERS_INTERNAL_PCG_H_

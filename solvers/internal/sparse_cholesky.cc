@@ -1,4 +1,4 @@
-#include "solvers/sparse_cholesky.h"
+#include "solvers/internal/sparse_cholesky.h"
 
 #include <algorithm>
 #include <cmath>
@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 namespace bundle {
+namespace internal {
 
 struct CholmodSolver::Impl {
   cholmod_common common;
@@ -159,4 +160,5 @@ bool SolveDenseLdlt(const BlockSparseSymmetricMatrix& H,
   return true;
 }
 
+}  // namespace internal
 }  // namespace bundle

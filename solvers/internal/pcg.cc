@@ -1,4 +1,4 @@
-#include "solvers/pcg.h"
+#include "solvers/internal/pcg.h"
 
 #include <cmath>
 
@@ -8,6 +8,7 @@
 #include "solvers/internal/parallel.h"
 
 namespace bundle {
+namespace internal {
 
 PcgSummary SolvePcg(const LinearOperator& A,
                     const LinearOperator* preconditioner,
@@ -123,4 +124,5 @@ void BlockJacobiPreconditioner::Apply(const double* x, double* y) const {
       });
 }
 
+}  // namespace internal
 }  // namespace bundle

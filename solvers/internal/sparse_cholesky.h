@@ -1,8 +1,8 @@
 // Linear solvers of the normal equations (H + diag(d)) x = b that factorise:
 // SuiteSparse CHOLMOD sparse Cholesky (the exact reference answer) and dense
 // LDLT (small problems: NIST, tests).
-#ifndef SOLVERS_SPARSE_CHOLESKY_H_
-#define SOLVERS_SPARSE_CHOLESKY_H_
+#ifndef SOLVERS_INTERNAL_SPARSE_CHOLESKY_H_
+#define SOLVERS_INTERNAL_SPARSE_CHOLESKY_H_
 
 #include <cstdint>
 #include <memory>
@@ -14,6 +14,7 @@
 #include "solvers/block_sparse_matrix.h"
 
 namespace bundle {
+namespace internal {
 
 // Sparse Cholesky with CHOLMOD (supernodal/simplicial as CHOLMOD chooses,
 // AMD ordering). The symbolic analysis is made on the first solve and reused
@@ -41,6 +42,7 @@ bool SolveDenseLdlt(const BlockSparseSymmetricMatrix& H,
                     const Eigen::VectorXd& diagonal, const Eigen::VectorXd& b,
                     Eigen::VectorXd* x, std::string* message);
 
+}  // namespace internal
 }  // namespace bundle
 
-#endif  // SOLVERS_SPARSE_CHOLESKY_H_
+#endif  // SOLVERS_INTERNAL_SPARSE_CHOLESKY_H_

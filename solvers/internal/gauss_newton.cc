@@ -11,9 +11,9 @@
 
 #include "libbundle/util/timer.h"
 #include "solvers/internal/minimizers.h"
+#include "solvers/internal/pcg.h"
+#include "solvers/internal/sparse_cholesky.h"
 #include "solvers/nlls_evaluator.h"
-#include "solvers/pcg.h"
-#include "solvers/sparse_cholesky.h"
 
 namespace bundle {
 namespace internal {
