@@ -16,6 +16,7 @@
 
 #include "libbundle/io/image_io.h"
 #include "libbundle/io/internal/readers.h"
+#include "libbundle/util/byte_io.h"
 #include "libbundle/util/file_util.h"
 #include "libbundle/util/string_util.h"
 
@@ -53,8 +54,10 @@ struct SensFrameData {
   uint64_t depth_bytes = 0;
 };
 
-// Reads little-endian PODs from a stream, tracking the byte offset so a
-// short read can say where the file ends.
+// Reads little-endian values (the encoding of libbundle/util/byte_io.h) from
+// a stream, tracking the byte offset so a short read can say where the file
+// ends. A stream rather than a ByteReader over the bytes: a .sens file can
+// be larger than memory, and its frames are skipped here and read on demand.
 class BinaryReader {
  public:
   BinaryReader(std::istream* in, std::string path, uint64_t file_size)
@@ -62,7 +65,26 @@ class BinaryReader {
 
   template <typename T>
   Status Read(T* value, const std::string& what) {
-    return ReadBytes(reinterpret_cast<char*>(value), sizeof(T), what);
+    char bytes[sizeof(T)];
+    BUNDLE_RETURN_IF_ERROR(ReadBytes(bytes, sizeof(T), what));
+    *value = DecodeLe<T>(bytes);
+    return Status::Ok();
+  }
+  Status Read(float* value, const std::string& what) {
+    uint32_t bits = 0;
+    BUNDLE_RETURN_IF_ERROR(Read(&bits, what));
+    std::memcpy(value, &bits, 4);
+    return Status::Ok();
+  }
+  // Row-major, one read of all 64 bytes.
+  Status Read(Matrix4f* matrix, const std::string& what) {
+    char bytes[sizeof(Matrix4f)];
+    BUNDLE_RETURN_IF_ERROR(ReadBytes(bytes, sizeof(bytes), what));
+    for (size_t k = 0; k < matrix->size(); ++k) {
+      const uint32_t bits = DecodeLe<uint32_t>(bytes + 4 * k);
+      std::memcpy(&(*matrix)[k], &bits, 4);
+    }
+    return Status::Ok();
   }
 
   Status ReadBytes(char* data, uint64_t size, const std::string& what) {
@@ -504,29 +526,36 @@ Status WriteSens(const std::string& path, const SequenceReader& sequence,
     return InvalidArgument("cannot write '" + path + "': no frames");
   }
   return WriteFileAtomically(path, [&](std::ostream& out) -> Status {
-    auto put = [&out](const auto& value) {
-      out.write(reinterpret_cast<const char*>(&value), sizeof(value));
+    // Little-endian (byte_io.h), one record at a time: the header, then per
+    // frame its fixed fields followed by the image data.
+    auto put = [&out](const ByteWriter& record) {
+      out.write(record.bytes().data(),
+                static_cast<std::streamsize>(record.bytes().size()));
     };
-    put(kSensVersion);
-    put(static_cast<uint64_t>(options.sensor_name.size()));
-    out.write(options.sensor_name.data(),
-              static_cast<std::streamsize>(options.sensor_name.size()));
+    auto put_matrix = [](const Matrix4f& m, ByteWriter* w) {
+      for (float v : m) w->F32(v);
+    };
+    ByteWriter header;
+    header.Le<uint32_t>(kSensVersion);
+    header.Le<uint64_t>(options.sensor_name.size());
+    header.Bytes(options.sensor_name.data(), options.sensor_name.size());
     const Matrix4f k = MatrixFromCamera(camera);
-    put(k);
-    put(IdentityMatrix());
-    put(k);
-    put(IdentityMatrix());
-    put(static_cast<int32_t>(options.color_compression == "jpeg" ? kColorJpeg
-                                                                 : kColorPng));
-    put(static_cast<int32_t>(kDepthZlib));
+    put_matrix(k, &header);
+    put_matrix(IdentityMatrix(), &header);
+    put_matrix(k, &header);
+    put_matrix(IdentityMatrix(), &header);
+    header.Le<int32_t>(options.color_compression == "jpeg" ? kColorJpeg
+                                                           : kColorPng);
+    header.Le<int32_t>(kDepthZlib);
     const uint32_t width = static_cast<uint32_t>(camera.width);
     const uint32_t height = static_cast<uint32_t>(camera.height);
-    put(width);
-    put(height);
-    put(width);
-    put(height);
-    put(static_cast<float>(options.depth_shift));
-    put(static_cast<uint64_t>(sequence.NumFrames()));
+    header.Le<uint32_t>(width);
+    header.Le<uint32_t>(height);
+    header.Le<uint32_t>(width);
+    header.Le<uint32_t>(height);
+    header.F32(static_cast<float>(options.depth_shift));
+    header.Le<uint64_t>(static_cast<uint64_t>(sequence.NumFrames()));
+    put(header);
     const std::vector<int> params =
         options.color_compression == "jpeg"
             ? std::vector<int>{cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality}
@@ -561,18 +590,22 @@ Status WriteSens(const std::string& path, const SequenceReader& sequence,
         return InternalError("frame " + std::to_string(i) +
                              ": zlib compression failed");
       }
-      put(MatrixFromPose(frame->info.world_from_cam_gt));
-      put(static_cast<uint64_t>(std::llround(t * 1e6)));
-      put(static_cast<uint64_t>(std::llround(t_depth * 1e6)));
-      put(static_cast<uint64_t>(color.size()));
-      put(static_cast<uint64_t>(depth_size));
+      ByteWriter record;
+      put_matrix(MatrixFromPose(frame->info.world_from_cam_gt), &record);
+      record.Le<uint64_t>(static_cast<uint64_t>(std::llround(t * 1e6)));
+      record.Le<uint64_t>(static_cast<uint64_t>(std::llround(t_depth * 1e6)));
+      record.Le<uint64_t>(color.size());
+      record.Le<uint64_t>(depth_size);
+      put(record);
       out.write(reinterpret_cast<const char*>(color.data()),
                 static_cast<std::streamsize>(color.size()));
       out.write(reinterpret_cast<const char*>(depth.data()),
                 static_cast<std::streamsize>(depth_size));
       if (!out) return IoError("writing '" + path + "' failed");
     }
-    put(uint64_t{0});  // no IMU frames
+    ByteWriter imu;
+    imu.Le<uint64_t>(0);  // no IMU frames
+    put(imu);
     return Status::Ok();
   });
 }

@@ -1,5 +1,5 @@
 // Little-endian binary writer and bounds-checked reader for the project's
-// file formats (bundle problems, chunk shards), and the CRC-32 their
+// file formats (bundle problems, chunk shards, .sens), and the CRC-32 their
 // checksums use. A reader error names the source, the byte offset and what
 // was being read; counts are checked against the bytes left before anything
 // is allocated, so a corrupt size field is an error, never a huge
@@ -15,6 +15,21 @@
 #include "libbundle/util/status.h"
 
 namespace bundle {
+
+// The integral T whose little-endian encoding is the sizeof(T) bytes at
+// `bytes` (what ByteWriter::Le writes; ByteReader::Le and readers that
+// stream, such as .sens, decode with it).
+template <typename T>
+T DecodeLe(const char* bytes) {
+  static_assert(std::is_integral_v<T>);
+  using U = std::make_unsigned_t<T>;
+  U u = 0;
+  for (size_t k = 0; k < sizeof(T); ++k) {
+    u = static_cast<U>(
+        u | (static_cast<U>(static_cast<unsigned char>(bytes[k])) << (8 * k)));
+  }
+  return static_cast<T>(u);
+}
 
 class ByteWriter {
  public:
@@ -71,15 +86,8 @@ class ByteReader {
   template <typename T>
   Status Le(const std::string& what, T* value) {
     BUNDLE_RETURN_IF_ERROR(Need(sizeof(T), what));
-    using U = std::make_unsigned_t<T>;
-    U u = 0;
-    for (size_t k = 0; k < sizeof(T); ++k) {
-      u = static_cast<U>(
-          u | (static_cast<U>(static_cast<unsigned char>(bytes_[offset_ + k]))
-               << (8 * k)));
-    }
+    *value = DecodeLe<T>(bytes_.data() + offset_);
     offset_ += sizeof(T);
-    *value = static_cast<T>(u);
     return Status::Ok();
   }
   Status F64(const std::string& what, double* value) {
