@@ -1,10 +1,11 @@
-# The bundlekit binary: one apps/<name>_command.cc per subcommand.
-file(GLOB BUNDLE_COMMAND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_command.cc
-     ${CMAKE_CURRENT_SOURCE_DIR}/*_commands.cc)
+# The bundlekit binary: one apps/<name>_command.cc per subcommand
+# (basic_commands.cc: the small ones).
 add_executable(bundlekit bundlekit.cc front_end_config.cc interruptible_reader.cc
   pipeline_config.cc reconstruct_report.cc sequence_options.cc shards.cc
   solver_config.cc third_party_log.cc tracking_config.cc
-  ${BUNDLE_COMMAND_SOURCES})
+  basic_commands.cc compare_command.cc config_command.cc eval_command.cc
+  info_command.cc match_command.cc nist_command.cc reconstruct_command.cc
+  solve_command.cc synth_command.cc track_command.cc)
 target_include_directories(bundlekit PRIVATE ${PROJECT_SOURCE_DIR})
 target_compile_definitions(bundlekit PRIVATE BUNDLE_VERSION="${PROJECT_VERSION}")
 target_compile_options(bundlekit PRIVATE -Wall -Wextra -Wno-unused-parameter)
