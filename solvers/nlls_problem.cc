@@ -2,18 +2,7 @@
 
 #include <glog/logging.h>
 
-#include "residuals/pose_manifold.h"
-
 namespace bundle {
-
-void PoseManifold::Plus(const double* x, const double* delta,
-                        double* x_plus) const {
-  PosePlus(x, delta, x_plus);
-}
-
-ceres::Manifold* PoseManifold::CreateCeresManifold() const {
-  return CreateCeresPoseManifold();
-}
 
 int NllsProblem::AddParameterBlock(double* values, int size,
                                    std::shared_ptr<const Manifold> manifold) {

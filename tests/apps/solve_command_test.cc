@@ -1,14 +1,15 @@
 // bundlekit solve end to end on a synthetic bundling problem with known
-// poses (tests/solvers/synthetic_scene.h) written by the test.
+// poses (tests/testing/synthetic_bundle.h) written by the test.
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "libbundle/io/bundle_problem_io.h"
 #include "libbundle/io/trajectory_io.h"
 #include "libbundle/util/file_util.h"
-#include "tests/solvers/synthetic_scene.h"
+#include "tests/testing/synthetic_bundle.h"
 #include "tests/testing/testing.h"
 
 namespace bundle {
@@ -32,7 +33,7 @@ class SolveCommandTest : public ::testing::Test {
     options.noise = 0.0005;
     bundle_ = testing::MakeSyntheticBundle(options);
     problem_ = dir_.File("problem.bin");
-    ASSERT_TRUE(bundle_.problem.Write(problem_).ok());
+    ASSERT_TRUE(WriteBundleProblem(problem_, bundle_.problem).ok());
   }
 
   testing::ScopedTempDir dir_;

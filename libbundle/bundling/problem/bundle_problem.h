@@ -5,42 +5,17 @@
 // over world_from_cam poses T (residuals/*.h for each term). Costs follow
 // Ceres: each residual block adds 0.5 * weight * rho(|r|^2).
 //
-// A problem holds the poses (7 parameters each, residuals/pose_manifold.h),
-// which are constant (the first pose by default: the gauge), the sparse
+// A problem holds the poses (7 parameters each, on PoseManifold below), which
+// are constant (the first pose by default: the gauge), the sparse
 // correspondences, the dense frames (one DenseFrame per pose, or none) and
 // the dense pairs, and the term weights and losses. BuildNllsProblem() turns
-// it into the generic problem every solver of solver.h minimises: the
+// it into the generic problem every solver of solvers/solver.h minimises: the
 // hand-written solvers use the analytic Jacobians, Ceres the autodiff
 // functors, over the same residuals.
 //
-// File format (Serialize / Deserialize), all little-endian,
-// doubles and floats as IEEE-754 bit patterns (so a round trip is
-// bit-exact):
-//   char[8]  magic "BNDLPROB"
-//   u32      version (= 3; versions 1 and 2, without the later fields, are
-//            read too, their colour term as gradient magnitude without gain)
-//   u32      num_poses;  per pose: f64[7] qx qy qz qw tx ty tz, u8 constant
-//   terms:   f64 sparse_weight, depth_weight, colour_weight;
-//            3 x (u32 loss type 0 l2 1 huber 2 cauchy 3 tukey, f64 scale)
-//            for sparse, depth, colour; f64 dense max_distance,
-//            min_normal_dot, max_depth_difference; i32 dense_pixel_stride;
-//            v2: u8 sparse_noise_aware, f64 axial_sigma_at_1m,
-//            lateral_sigma_at_1m, min_sigma, u8 normalize_terms;
-//            v3: u8 photometric_signal (0 intensity, 1 gradient magnitude)
-//   u64      num_sparse;  per: i32 frame_i, i32 frame_j, f64[3] point_in_cam_i,
-//            f64[3] point_in_cam_j
-//   u32      num_dense_frames (0 or num_poses);  per frame: i32 width,
-//            i32 height; camera: u32 name length, name bytes, i32 width,
-//            i32 height, f64 fx fy cx cy k1 k2 p1 p2 k3; u8 channel flags
-//            (1 normals, 2 intensity, 4 gradient_u, 8 gradient_v);
-//            f32[w*h] depth; then the flagged channels in that order
-//            (normals as f32[3*w*h] x y z per pixel)
-//   u64      num_dense_pairs;  per: i32 frame_i, i32 frame_j; v3: f64
-//            color_gain
-//   char[4]  end marker "END."
-// A short file gives DataError naming the byte offset and the field.
-#ifndef SOLVERS_BUNDLE_PROBLEM_H_
-#define SOLVERS_BUNDLE_PROBLEM_H_
+// Its file format: libbundle/io/bundle_problem_io.h.
+#ifndef LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
+#define LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
 
 #include <array>
 #include <cstdint>
@@ -51,6 +26,7 @@
 
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
+#include "libbundle/geometry/pose_manifold.h"
 #include "libbundle/util/status.h"
 #include "residuals/dense_pair.h"
 #include "residuals/dense_residual_options.h"
@@ -60,6 +36,18 @@
 #include "solvers/robust_loss.h"
 
 namespace bundle {
+
+// A world_from_cam pose block for the generic solvers: 7 parameters, the left
+// update of libbundle/geometry/pose_manifold.h, and Ceres'
+// ProductManifold<EigenQuaternionManifold, EuclideanManifold<3>>.
+class PoseManifold final : public Manifold {
+ public:
+  int AmbientSize() const override { return kPoseParameterSize; }
+  int TangentSize() const override { return kPoseTangentSize; }
+  void Plus(const double* x, const double* delta,
+            double* x_plus) const override;
+  ceres::Manifold* CreateCeresManifold() const override;
+};
 
 // A matched keypoint pair lifted to 3-D in each camera.
 struct SparseCorrespondence {
@@ -206,13 +194,6 @@ class BundleProblem {
   };
   bool Linearize(int num_threads, Linearization* out) const;
 
-  Status Write(const std::string& path) const;
-  static StatusOr<BundleProblem> Read(const std::string& path);
-  // The bytes of the file format (Write = atomic write of these).
-  std::string Serialize() const;
-  static StatusOr<BundleProblem> Deserialize(const std::string& bytes,
-                                             const std::string& source);
-
  private:
   // Mutable: the NllsProblem's blocks point here and solvers write them.
   mutable std::vector<std::array<double, 7>> poses_;
@@ -230,4 +211,4 @@ int64_t CountAssociationChanges(const BundleProblem::DenseAssociations& a,
 
 }  // namespace bundle
 
-#endif  // SOLVERS_BUNDLE_PROBLEM_H_
+#endif  // LIBBUNDLE_BUNDLING_PROBLEM_BUNDLE_PROBLEM_H_
