@@ -1,6 +1,6 @@
 #include "libbundle/tsdf/internal/voxel_update.h"
 
-#include <algorithm>
+#include "libbundle/tsdf/internal/lanes.h"
 
 namespace bundle {
 namespace internal {
@@ -11,8 +11,121 @@ namespace {
 #else
 #define BUNDLE_VOXEL_CLONES
 #endif
+// Helpers are inlined into each clone of UpdateBlock (and so compiled for
+// its ISA).
+#define BUNDLE_VOXEL_INLINE inline __attribute__((always_inline))
 
-constexpr int kRow = kTsdfBlockSize;  // voxels along x, one pass each
+static_assert(kTsdfBlockSize == 8, "a block row is one Float8");
+
+// The 8 voxels of a block row seen through one camera.
+struct RowProjection {
+  Float8 z;            // camera z, metres
+  Int8 inside;         // projects into the open pixel-centre range
+  Int8 pixel;          // v * cols + u of the nearest pixel; -1 outside
+  Int8 color_offset;   // v * color_step + 3 * u (pixel (0, 0) outside)
+};
+
+// Voxel x of the row is at row + x * step_x (camera coordinates).
+BUNDLE_VOXEL_INLINE RowProjection ProjectRow(const FrameUpdate& frame,
+                                             const Vector3f& row,
+                                             const Vector3f& step_x) {
+  const Float8 lane = {0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f};
+  const Float8 zero = {};
+  const Float8 px = row.x() + lane * step_x.x();
+  const Float8 py = row.y() + lane * step_x.y();
+  const Float8 pz = row.z() + lane * step_x.z();
+  const Float8 inv_z = 1.0f / pz;
+  const Float8 pu = frame.fx * px * inv_z + frame.cx;
+  const Float8 pv = frame.fy * py * inv_z + frame.cy;
+  RowProjection out;
+  out.z = pz;
+  out.inside = (pz > 0.0f) & (pu > -0.5f) & (pv > -0.5f) &
+               (pu < frame.max_u) & (pv < frame.max_v);
+  const Int8 u = __builtin_convertvector((out.inside ? pu : zero) + 0.5f, Int8);
+  const Int8 v = __builtin_convertvector((out.inside ? pv : zero) + 0.5f, Int8);
+  const Int8 outside = {-1, -1, -1, -1, -1, -1, -1, -1};
+  out.pixel = out.inside ? v * frame.cols + u : outside;
+  out.color_offset = v * frame.color_step + 3 * u;
+  return out;
+}
+
+// The RGB (0..255) of the colour pixels of the lanes that update (0
+// elsewhere).
+BUNDLE_VOXEL_INLINE void GatherColors(const FrameUpdate& frame,
+                                      const Int8& color_offset,
+                                      const Int8& update, Float8 rgb[3]) {
+  for (int x = 0; x < kTsdfBlockSize; ++x) {
+    const uint8_t* bgr = frame.color + color_offset[x];
+    const bool updates = update[x] != 0;
+    rgb[0][x] = updates ? bgr[2] : 0.0f;
+    rgb[1][x] = updates ? bgr[1] : 0.0f;
+    rgb[2][x] = updates ? bgr[0] : 0.0f;
+  }
+}
+
+// The voxels of one row, structure of arrays.
+struct RowVoxels {
+  Float8 sdf;
+  Float8 weight;
+  Float8 rgb[3];
+};
+
+BUNDLE_VOXEL_INLINE RowVoxels LoadRow(const TsdfVoxel* voxels) {
+  RowVoxels row = {};
+  for (int x = 0; x < kTsdfBlockSize; ++x) {
+    row.sdf[x] = voxels[x].sdf;
+    row.weight[x] = voxels[x].weight;
+    for (int c = 0; c < 3; ++c) row.rgb[c][x] = voxels[x].color[c];
+  }
+  return row;
+}
+
+BUNDLE_VOXEL_INLINE void StoreRow(const RowVoxels& row, TsdfVoxel* voxels) {
+  for (int x = 0; x < kTsdfBlockSize; ++x) {
+    voxels[x].sdf = row.sdf[x];
+    voxels[x].weight = row.weight[x];
+    for (int c = 0; c < 3; ++c) voxels[x].color[c] = row.rgb[c][x];
+  }
+}
+
+// Running weighted means of sdf and colour; lanes that do not update keep
+// their values.
+BUNDLE_VOXEL_INLINE RowVoxels Integrated(const RowVoxels& old, const Float8& w,
+                                         const Float8& tsdf,
+                                         const Float8 rgb[3],
+                                         const Int8& update,
+                                         float max_weight) {
+  const Float8 nw = old.weight + w;
+  const Float8 cap = max_weight - Float8{};
+  RowVoxels out;
+  out.sdf = update ? (old.weight * old.sdf + w * tsdf) / nw : old.sdf;
+  out.weight = update ? (cap < nw ? cap : nw) : old.weight;
+  for (int c = 0; c < 3; ++c) {
+    const Float8 mean = (old.weight * old.rgb[c] + w * rgb[c]) / nw;
+    out.rgb[c] = update ? mean : old.rgb[c];
+  }
+  return out;
+}
+
+// The inverse of Integrated; a weight back to (about) zero resets the voxel
+// to empty.
+BUNDLE_VOXEL_INLINE RowVoxels Deintegrated(const RowVoxels& old,
+                                           const Float8& w, const Float8& tsdf,
+                                           const Float8 rgb[3],
+                                           const Int8& update) {
+  const Float8 zero = {};
+  const Float8 nw = old.weight - w;
+  const Int8 empty = nw <= 1e-6f * w;
+  const Float8 sdf = (old.weight * old.sdf - w * tsdf) / nw;
+  RowVoxels out;
+  out.sdf = update ? (empty ? zero : sdf) : old.sdf;
+  out.weight = update ? (empty ? zero : nw) : old.weight;
+  for (int c = 0; c < 3; ++c) {
+    const Float8 mean = (old.weight * old.rgb[c] - w * rgb[c]) / nw;
+    out.rgb[c] = update ? (empty ? zero : mean) : old.rgb[c];
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -22,146 +135,51 @@ int64_t UpdateBlock(const FrameUpdate& frame, const BlockInCamera& in_cam,
   const bool use_color = frame.color != nullptr;
   const bool separate_color = use_color && frame.separate_color;
   int64_t count = 0;
-  // One block row, structure of arrays.
-  alignas(32) float z_cam[kRow];
-  alignas(32) int32_t pixel[kRow];         // depth pixel index, -1 = outside
-  alignas(32) int32_t color_offset[kRow];  // byte offset of the colour pixel
-  alignas(32) float d[kRow];
-  alignas(32) float w[kRow];
-  alignas(32) int32_t update[kRow];
-  alignas(32) float tsdf[kRow];
-  alignas(32) float rgb[3][kRow];
-  alignas(32) float old_sdf[kRow];
-  alignas(32) float old_weight[kRow];
-  alignas(32) float old_rgb[3][kRow];
   for (int z = 0; z < kTsdfBlockSize; ++z) {
     for (int y = 0; y < kTsdfBlockSize; ++y) {
       const Vector3f row_in_cam = in_cam.corner +
                                   static_cast<float>(y) * in_cam.step_y +
                                   static_cast<float>(z) * in_cam.step_z;
-      // Project: pixel of every voxel of the row (vectorised).
-      int32_t any_inside = 0;
-      for (int x = 0; x < kRow; ++x) {
-        const float fx_index = static_cast<float>(x);
-        const float px = row_in_cam.x() + fx_index * in_cam.step_x.x();
-        const float py = row_in_cam.y() + fx_index * in_cam.step_x.y();
-        const float pz = row_in_cam.z() + fx_index * in_cam.step_x.z();
-        const float inv_z = 1.0f / pz;
-        const float pu = frame.fx * px * inv_z + frame.cx;
-        const float pv = frame.fy * py * inv_z + frame.cy;
-        const bool inside = (pz > 0.0f) & (pu > -0.5f) & (pv > -0.5f) &
-                            (pu < frame.max_u) & (pv < frame.max_v);
-        const int32_t u = static_cast<int32_t>((inside ? pu : 0.0f) + 0.5f);
-        const int32_t v = static_cast<int32_t>((inside ? pv : 0.0f) + 0.5f);
-        z_cam[x] = pz;
-        pixel[x] = inside ? v * frame.cols + u : -1;
-        color_offset[x] = v * frame.color_step + 3 * u;
-        any_inside |= inside ? 1 : 0;
-      }
-      if (any_inside == 0) continue;
-      // Gather the pixels' depth and weight.
-      for (int x = 0; x < kRow; ++x) {
-        const int32_t p = pixel[x] >= 0 ? pixel[x] : 0;
+      const RowProjection seen = ProjectRow(frame, row_in_cam, in_cam.step_x);
+      if (!AnyLane(seen.inside)) continue;
+      // The pixels' depth and weight (pixel 0 for lanes outside).
+      Float8 d = {};
+      Float8 w = {};
+      for (int x = 0; x < kTsdfBlockSize; ++x) {
+        const int32_t p = seen.pixel[x] >= 0 ? seen.pixel[x] : 0;
         d[x] = frame.depth[p];
         w[x] = frame.weight[p];
       }
-      // Decide (vectorised): valid depth, not hidden behind the surface.
-      int32_t num_update = 0;
-      for (int x = 0; x < kRow; ++x) {
-        const float mu = frame.truncation + frame.truncation_per_metre * d[x];
-        const float sdf = d[x] - z_cam[x];
-        const bool updates = (pixel[x] >= 0) & (d[x] > 0.0f) & !(sdf < -mu);
-        update[x] = updates ? 1 : 0;
-        tsdf[x] = std::min(sdf, mu);
-        num_update += update[x];
-      }
+      // Valid depth, not hidden behind the surface.
+      const Float8 mu = frame.truncation + frame.truncation_per_metre * d;
+      const Float8 sdf = d - seen.z;
+      const Int8 update = seen.inside & (d > 0.0f) & ~(sdf < -mu);
+      const int num_update = CountLanes(update);
       if (num_update == 0) continue;
       count += num_update;
+      const Float8 tsdf = mu < sdf ? mu : sdf;  // std::min(sdf, mu)
       TsdfVoxel* row_voxels = voxels + TsdfBlock::LinearIndex(0, y, z);
-      for (int x = 0; x < kRow; ++x) {
-        old_sdf[x] = row_voxels[x].sdf;
-        old_weight[x] = row_voxels[x].weight;
-        for (int c = 0; c < 3; ++c) old_rgb[c][x] = row_voxels[x].color[c];
-      }
-      if (use_color) {
-        if (separate_color) {
-          // The colour pixel of the colour camera, where it sees the voxel.
-          const Vector3f color_row = in_color.corner +
-                                     static_cast<float>(y) * in_color.step_y +
-                                     static_cast<float>(z) * in_color.step_z;
-          for (int x = 0; x < kRow; ++x) {
-            const float fx_index = static_cast<float>(x);
-            const float px = color_row.x() + fx_index * in_color.step_x.x();
-            const float py = color_row.y() + fx_index * in_color.step_x.y();
-            const float pz = color_row.z() + fx_index * in_color.step_x.z();
-            const float inv_z = 1.0f / pz;
-            const float color_u = frame.fx * px * inv_z + frame.cx;
-            const float color_v = frame.fy * py * inv_z + frame.cy;
-            const bool inside = (pz > 0.0f) & (color_u > -0.5f) &
-                                (color_v > -0.5f) & (color_u < frame.max_u) &
-                                (color_v < frame.max_v);
-            const int32_t u =
-                static_cast<int32_t>((inside ? color_u : 0.0f) + 0.5f);
-            const int32_t v =
-                static_cast<int32_t>((inside ? color_v : 0.0f) + 0.5f);
-            color_offset[x] =
-                inside ? v * frame.color_step + 3 * u : color_offset[x];
-          }
-        }
-        for (int x = 0; x < kRow; ++x) {
-          if (update[x] == 0) {
-            rgb[0][x] = rgb[1][x] = rgb[2][x] = 0.0f;
-            continue;
-          }
-          const uint8_t* bgr = frame.color + color_offset[x];
-          rgb[0][x] = bgr[2];
-          rgb[1][x] = bgr[1];
-          rgb[2][x] = bgr[0];
-        }
+      const RowVoxels old = LoadRow(row_voxels);
+      Float8 rgb[3] = {};
+      if (!use_color) {
+        for (int c = 0; c < 3; ++c) rgb[c] = old.rgb[c];
+      } else if (!separate_color) {
+        GatherColors(frame, seen.color_offset, update, rgb);
       } else {
-        for (int c = 0; c < 3; ++c) {
-          for (int x = 0; x < kRow; ++x) rgb[c][x] = old_rgb[c][x];
-        }
+        // The colour camera's pixel, where it sees the voxel.
+        const Vector3f color_row = in_color.corner +
+                                   static_cast<float>(y) * in_color.step_y +
+                                   static_cast<float>(z) * in_color.step_z;
+        const RowProjection colored =
+            ProjectRow(frame, color_row, in_color.step_x);
+        GatherColors(frame,
+                     colored.inside ? colored.color_offset : seen.color_offset,
+                     update, rgb);
       }
-      // Update (vectorised): running weighted means; voxels not updated
-      // keep their values.
-      alignas(32) float new_sdf[kRow];
-      alignas(32) float new_weight[kRow];
-      alignas(32) float new_rgb[3][kRow];
-      if (!frame.deintegrate) {
-        for (int x = 0; x < kRow; ++x) {
-          const float ow = old_weight[x];
-          const float nw = ow + w[x];
-          const float sdf = (ow * old_sdf[x] + w[x] * tsdf[x]) / nw;
-          const bool updates = update[x] != 0;
-          new_sdf[x] = updates ? sdf : old_sdf[x];
-          new_weight[x] = updates ? std::min(nw, frame.max_weight) : ow;
-          for (int c = 0; c < 3; ++c) {
-            const float mean = (ow * old_rgb[c][x] + w[x] * rgb[c][x]) / nw;
-            new_rgb[c][x] = updates ? mean : old_rgb[c][x];
-          }
-        }
-      } else {
-        for (int x = 0; x < kRow; ++x) {
-          const float ow = old_weight[x];
-          const float nw = ow - w[x];
-          // A weight back to (about) zero resets the voxel to empty.
-          const bool empty = nw <= 1e-6f * w[x];
-          const float sdf = (ow * old_sdf[x] - w[x] * tsdf[x]) / nw;
-          const bool updates = update[x] != 0;
-          new_sdf[x] = updates ? (empty ? 0.0f : sdf) : old_sdf[x];
-          new_weight[x] = updates ? (empty ? 0.0f : nw) : ow;
-          for (int c = 0; c < 3; ++c) {
-            const float mean = (ow * old_rgb[c][x] - w[x] * rgb[c][x]) / nw;
-            new_rgb[c][x] = updates ? (empty ? 0.0f : mean) : old_rgb[c][x];
-          }
-        }
-      }
-      for (int x = 0; x < kRow; ++x) {
-        row_voxels[x].sdf = new_sdf[x];
-        row_voxels[x].weight = new_weight[x];
-        for (int c = 0; c < 3; ++c) row_voxels[x].color[c] = new_rgb[c][x];
-      }
+      StoreRow(frame.deintegrate ? Deintegrated(old, w, tsdf, rgb, update)
+                                 : Integrated(old, w, tsdf, rgb, update,
+                                              frame.max_weight),
+               row_voxels);
     }
   }
   return count;

@@ -4,12 +4,13 @@
 // It does, voxel for voxel and in the same IEEE float operations, what the
 // per-voxel description in tsdf_volume.h says (projection to the nearest
 // pixel, sdf = d - z, skip below -mu, running weighted averages), so its
-// output is the same bits on every CPU and for every thread count. The loop
-// runs over the 8 voxels of a block row at a time in four passes (project,
-// gather pixels, decide, update) so that the project, decide and update
-// passes vectorise: on x86-64 with GCC it gets an AVX2 clone besides the
-// baseline SSE2 one, chosen at load time. The file is compiled without
-// fused multiply-adds, so both clones round alike.
+// output is the same bits on every CPU and for every thread count. A block
+// row (8 voxels) is one SIMD vector (internal/lanes.h): projection, the
+// decision and the running averages run on all 8 lanes at once; only the
+// pixel and voxel loads and stores go lane by lane. On x86-64 with GCC it
+// gets an AVX2 clone besides the baseline SSE2 one, chosen at load time.
+// The file is compiled without fused multiply-adds, so both clones round
+// alike.
 #ifndef LIBBUNDLE_TSDF_INTERNAL_VOXEL_UPDATE_H_
 #define LIBBUNDLE_TSDF_INTERNAL_VOXEL_UPDATE_H_
 
