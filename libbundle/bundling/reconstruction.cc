@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <optional>
 
+#include "libbundle/util/interrupt.h"
 #include "libbundle/util/parallel_for.h"
 #include "libbundle/util/progress.h"
 #include "libbundle/util/timer.h"
@@ -31,6 +32,38 @@ std::vector<std::optional<Pose3d>> WorldFromDepthCam(
   return world_from_depth_cam;
 }
 
+namespace {
+
+// Reads and preprocesses `frame` and prepares it for the volume. A frame
+// that cannot be read or preprocessed is skipped: *skipped says why, Ok is
+// returned. A frame the volume refuses returns the volume's status.
+Status PrepareForFusion(const SequenceReader& reader, const FrameResult& frame,
+                        const std::optional<Pose3d>& world_from_depth_cam,
+                        const FrameOptions& options, const TsdfVolume& volume,
+                        TsdfFrame* prepared, std::string* skipped) {
+  StatusOr<RgbdFrame> rgbd = reader.ReadFrame(frame.index);
+  if (!rgbd.ok()) {
+    *skipped = rgbd.status().message();
+    return Status::Ok();
+  }
+  StatusOr<FrameImages> pre =
+      PreprocessFrame(rgbd->color, rgbd->depth, reader.info().camera, options);
+  if (!pre.ok()) {
+    *skipped =
+        "frame " + std::to_string(frame.index) + ": " + pre.status().message();
+    return Status::Ok();
+  }
+  // The sdf from the depth at its own pose, the colour from the colour image
+  // at the colour pose (each voxel projected into both cameras).
+  return volume.Prepare(
+      pre->depth, pre->color, pre->camera,
+      world_from_depth_cam ? *world_from_depth_cam : frame.world_from_cam,
+      world_from_depth_cam ? &frame.world_from_cam : nullptr,
+      /*deintegrate=*/false, prepared);
+}
+
+}  // namespace
+
 Status FuseFrames(const SequenceReader& reader,
                   const std::vector<FrameResult>& frames,
                   const FrameOptions& frame_options, int num_threads,
@@ -54,52 +87,55 @@ Status FuseFrames(const SequenceReader& reader,
   options.pyramid_levels = 1;  // fusion reads only the full-resolution images
   Progress progress("integrate", static_cast<int64_t>(todo.size()),
                     show_progress);
-  const int batch = std::max(1, 2 * threads);
+  // Batches of frames: read, preprocess and prepared for the volume in
+  // parallel, then fused together (the volume's threads run over blocks), so
+  // both phases keep every thread busy.
+  const int batch = std::max(4, 4 * threads);
+  std::vector<TsdfFrame> prepared(batch);
   for (size_t begin = 0; begin < todo.size(); begin += batch) {
     const size_t end = std::min(todo.size(), begin + batch);
-    std::vector<std::optional<FrameImages>> images(end - begin);
+    // Per slot: why the frame could not be read (it is skipped), or why
+    // the volume refused it (that stops the stage).
     std::vector<std::string> errors(end - begin);
+    std::vector<Status> refused(end - begin);
     ParallelFor(0, static_cast<int64_t>(end - begin), threads, [&](int64_t k) {
-      const int index = frames[todo[begin + k]].index;
-      StatusOr<RgbdFrame> rgbd = reader.ReadFrame(index);
-      if (!rgbd.ok()) {
-        errors[k] = rgbd.status().message();
-        return;
-      }
-      StatusOr<FrameImages> pre = PreprocessFrame(
-          rgbd->color, rgbd->depth, reader.info().camera, options);
-      if (!pre.ok()) {
-        errors[k] =
-            "frame " + std::to_string(index) + ": " + pre.status().message();
-        return;
-      }
-      images[k] = std::move(*pre);
+      const int i = todo[begin + k];
+      refused[k] = PrepareForFusion(reader, frames[i], world_from_depth_cam[i],
+                                    options, *volume, &prepared[k], &errors[k]);
     });
-    for (size_t k = 0; k < images.size(); ++k) {
-      if (!images[k]) {
+    BUNDLE_RETURN_IF_ERROR(CheckInterrupt("during TSDF integration"));
+    std::vector<const TsdfFrame*> ready;
+    std::vector<int> ready_frames;  // positions in `frames`
+    for (size_t k = 0; k < end - begin; ++k) {
+      const int index = frames[todo[begin + k]].index;
+      if (!refused[k].ok()) {
+        return Status(refused[k].code(), "fusion of frame " +
+                                             std::to_string(index) + ": " +
+                                             refused[k].message());
+      }
+      if (!errors[k].empty()) {
         summary->failures.push_back(errors[k]);
         continue;
       }
-      const FrameImages& im = *images[k];
-      const int i = todo[begin + k];
-      const Pose3d& world_from_cam = frames[i].world_from_cam;
-      // The sdf from the depth at its own pose, the colour from the colour
-      // image at the colour pose (each voxel projected into both cameras).
-      const Status integrated =
-          !world_from_depth_cam[i]
-              ? volume->Integrate(im.depth, im.color, im.camera, world_from_cam)
-              : volume->Integrate(im.depth, im.color, im.camera,
-                                  *world_from_depth_cam[i], world_from_cam);
-      if (!integrated.ok()) {
-        // A signal's message already says where; anything else (the memory
-        // budget) stops the stage and names it.
-        if (integrated.code() == StatusCode::kCancelled) return integrated;
-        return Status(integrated.code(), "fusion of frame " +
-                                             std::to_string(frames[i].index) +
-                                             ": " + integrated.message());
+      ready.push_back(&prepared[k]);
+      ready_frames.push_back(todo[begin + k]);
+    }
+    size_t fused = 0;
+    const Status integrated = volume->IntegrateFrames(ready, nullptr, &fused);
+    for (size_t k = 0; k < fused; ++k) {
+      if (world_from_depth_cam[ready_frames[k]]) {
+        ++summary->num_depth_time_compensated;
       }
-      if (world_from_depth_cam[i]) ++summary->num_depth_time_compensated;
       ++summary->num_integrated;
+    }
+    if (!integrated.ok()) {
+      // A signal's message already says where; anything else (the memory
+      // budget) stops the stage and names it.
+      if (integrated.code() == StatusCode::kCancelled) return integrated;
+      return Status(integrated.code(),
+                    "fusion of frame " +
+                        std::to_string(frames[ready_frames[fused]].index) +
+                        ": " + integrated.message());
     }
     progress.Advance(static_cast<int64_t>(end - begin));
   }

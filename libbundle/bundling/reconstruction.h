@@ -52,13 +52,15 @@ std::vector<std::optional<Pose3d>> WorldFromDepthCam(
     const SequenceReader& reader, const std::vector<FrameResult>& frames,
     const DepthTimingOptions& options);
 
-// Integrates frames[i] (valid ones) of `reader` into *volume. Preprocessing
-// runs on up to num_threads threads (<= 0: all), integration in frame order
-// (the volume's own threads), so the result does not depend on num_threads.
+// Integrates frames[i] (valid ones) of `reader` into *volume, in batches:
+// a batch's frames are read, preprocessed and prepared (TsdfVolume::Prepare)
+// on up to num_threads threads (<= 0: all), then fused by one
+// IntegrateFrames call (the volume's threads, over blocks). Fusion keeps
+// frame order voxel by voxel, so the result does not depend on num_threads.
 // Per-frame read errors are recorded in summary->failures and skipped. A
 // failed integration stops it with the volume's status, prefixed "fusion of
 // frame N: " (the TSDF memory budget, tsdf_volume.h); an interrupt returns
-// the volume's Cancelled as is.
+// Cancelled.
 // frame_options.depth_timing places each depth image (WorldFromDepthCam).
 Status FuseFrames(const SequenceReader& reader,
                   const std::vector<FrameResult>& frames,

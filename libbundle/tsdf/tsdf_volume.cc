@@ -357,11 +357,11 @@ Status TsdfVolume::Deintegrate(const cv::Mat& depth, const cv::Mat& color,
                 &world_from_color_cam, /*deintegrate=*/true, summary);
 }
 
-Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
-                          const CameraIntrinsics& camera,
-                          const Pose3d& world_from_cam,
-                          const Pose3d* world_from_color_cam, bool deintegrate,
-                          TsdfIntegrationSummary* summary) {
+Status TsdfVolume::Prepare(const cv::Mat& depth, const cv::Mat& color,
+                           const CameraIntrinsics& camera,
+                           const Pose3d& world_from_depth_cam,
+                           const Pose3d* world_from_color_cam, bool deintegrate,
+                           TsdfFrame* frame) const {
   Timer timer;
   const char* what = deintegrate ? "TSDF de-integration" : "TSDF integration";
   if (depth.empty() || depth.type() != CV_32FC1) {
@@ -387,19 +387,18 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
   if (!camera.Validate(&camera_error)) {
     return InvalidArgument(std::string(what) + ": " + camera_error);
   }
-
   // Per-pixel depth (0 where it is not integrated) and weight, once per
   // frame instead of once per ray and per voxel.
   const int num_pixels = depth.rows * depth.cols;
-  pixel_depth_.resize(num_pixels);
-  pixel_weight_.resize(num_pixels);
+  frame->depth.resize(num_pixels);
+  frame->weight.resize(num_pixels);
   ParallelForBlocks(
       0, depth.rows, 16, options_.num_threads,
       [&](int64_t first_row, int64_t end_row, int64_t) {
         for (int64_t v = first_row; v < end_row; ++v) {
           const float* depth_row = depth.ptr<float>(static_cast<int>(v));
-          float* d_out = pixel_depth_.data() + v * depth.cols;
-          float* w_out = pixel_weight_.data() + v * depth.cols;
+          float* d_out = frame->depth.data() + v * depth.cols;
+          float* w_out = frame->weight.data() + v * depth.cols;
           for (int u = 0; u < depth.cols; ++u) {
             const float d = depth_row[u];
             const bool valid = ValidDepth(d, options_);
@@ -408,123 +407,214 @@ Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
           }
         }
       });
-  const std::vector<Vector3i> band =
-      BandBlocks(pixel_depth_.data(), camera, world_from_cam);
-  BUNDLE_RETURN_IF_ERROR(CheckInterrupt(std::string("during ") + what));
-  if (!deintegrate) {
-    int64_t num_new = 0;
-    for (const Vector3i& index : band) {
-      if (FindBlock(index) == nullptr) ++num_new;
-    }
-    const int64_t needed = (num_blocks() + num_new) * TsdfBytesPerBlock();
-    if (num_new > 0 && needed > memory_budget_bytes_) {
-      std::ostringstream out;
-      out << what << ": the TSDF would need "
-          << FormatDouble(needed / (1024.0 * 1024.0), 4) << " MiB ("
-          << num_blocks() << " + " << num_new << " blocks of "
-          << kTsdfVoxelsPerBlock << " voxels) at tsdf.voxel_size = "
-          << FormatDouble(options_.voxel_size)
-          << " m, past its memory budget tsdf.max_memory_mb = "
-          << FormatDouble(memory_budget_bytes_ / (1024.0 * 1024.0), 6)
-          << (options_.max_memory_mb > 0.0 ? ""
-                                           : " (half of the available memory)")
-          << "; use a coarser tsdf.voxel_size or a larger tsdf.max_memory_mb";
-      return InternalError(out.str());
-    }
+  frame->color = color;
+  frame->camera = camera;
+  frame->cam_from_world = world_from_depth_cam.Inverse();
+  frame->color_from_world.reset();
+  if (use_color && world_from_color_cam != nullptr) {
+    frame->color_from_world = world_from_color_cam->Inverse();
   }
-  // Allocation in sorted order keeps block order independent of threads.
-  std::vector<TsdfBlock*> band_blocks;
-  band_blocks.reserve(band.size());
-  int64_t num_allocated = 0;
-  for (const Vector3i& index : band) {
-    TsdfBlock* block = FindMutableBlock(index);
-    if (block == nullptr) {
-      if (deintegrate) continue;  // Nothing was integrated here.
-      block = AllocateBlock(index);
-      ++num_allocated;
+  frame->deintegrate = deintegrate;
+  frame->band = BandBlocks(frame->depth.data(), camera, world_from_depth_cam);
+  frame->seconds = timer.ElapsedSeconds();
+  return CheckInterrupt(std::string("during ") + what);
+}
+
+Status TsdfVolume::AllocateBand(const TsdfFrame& frame,
+                                std::vector<int64_t>* blocks,
+                                int64_t* num_allocated) {
+  blocks->clear();
+  *num_allocated = 0;
+  if (frame.deintegrate) {
+    for (const Vector3i& index : frame.band) {
+      const auto it = block_map_.find(index);
+      // Nothing was integrated where no block is.
+      if (it != block_map_.end()) blocks->push_back(it->second);
     }
-    band_blocks.push_back(block);
+    return Status::Ok();
   }
-
-  const Pose3d cam_from_world = world_from_cam.Inverse();
-  const Matrix3d rotation = cam_from_world.RotationMatrix();
-  const Vector3d translation = cam_from_world.translation();
-  // The colour camera, when it is not the depth camera: voxels are stepped
-  // through it the same way (same expressions, so equal poses give equal
-  // pixels).
-  const bool separate_color = use_color && world_from_color_cam != nullptr;
-  const Pose3d color_from_world =
-      separate_color ? world_from_color_cam->Inverse() : cam_from_world;
-  const Matrix3d color_rotation = color_from_world.RotationMatrix();
-  const Vector3d color_translation = color_from_world.translation();
-  const double voxel_size = options_.voxel_size;
-  const float max_weight = static_cast<float>(
-      std::min<double>(options_.max_weight, std::numeric_limits<float>::max()));
-  const float fx = static_cast<float>(camera.fx);
-  const float fy = static_cast<float>(camera.fy);
-  const float cx = static_cast<float>(camera.cx);
-  const float cy = static_cast<float>(camera.cy);
-  // Pixel centres round to 0 .. cols-1: pu in (-0.5, cols - 0.5).
-  const float max_u = static_cast<float>(depth.cols) - 0.5f;
-  const float max_v = static_cast<float>(depth.rows) - 0.5f;
-  const float truncation = static_cast<float>(options_.truncation);
-  const float truncation_per_metre =
-      static_cast<float>(options_.truncation_per_metre);
-  internal::FrameUpdate frame;
-  frame.depth = pixel_depth_.data();
-  frame.weight = pixel_weight_.data();
-  frame.color = use_color ? color.data : nullptr;
-  frame.color_step = use_color ? static_cast<int>(color.step[0]) : 0;
-  frame.cols = depth.cols;
-  frame.fx = fx;
-  frame.fy = fy;
-  frame.cx = cx;
-  frame.cy = cy;
-  frame.max_u = max_u;
-  frame.max_v = max_v;
-  frame.truncation = truncation;
-  frame.truncation_per_metre = truncation_per_metre;
-  frame.max_weight = max_weight;
-  frame.separate_color = separate_color;
-  frame.deintegrate = deintegrate;
-  std::vector<int64_t> updated(band_blocks.size(), 0);
-  ParallelFor(
-      0, static_cast<int64_t>(band_blocks.size()), options_.num_threads,
-      [&](int64_t b) {
-        if (InterruptSignal() != 0) return;  // reported after the loop
-        TsdfBlock& block = *band_blocks[b];
-        const Vector3i origin = kTsdfBlockSize * block.index;
-        // Camera coordinates of the block's voxels, stepped per axis (float:
-        // micrometres of rounding at tens of metres).
-        internal::BlockInCamera in_cam;
-        in_cam.corner =
-            (rotation * (voxel_size * origin.cast<double>()) + translation)
-                .cast<float>();
-        in_cam.step_x = (voxel_size * rotation.col(0)).cast<float>();
-        in_cam.step_y = (voxel_size * rotation.col(1)).cast<float>();
-        in_cam.step_z = (voxel_size * rotation.col(2)).cast<float>();
-        internal::BlockInCamera in_color;
-        in_color.corner =
-            (color_rotation * (voxel_size * origin.cast<double>()) +
-             color_translation)
-                .cast<float>();
-        in_color.step_x = (voxel_size * color_rotation.col(0)).cast<float>();
-        in_color.step_y = (voxel_size * color_rotation.col(1)).cast<float>();
-        in_color.step_z = (voxel_size * color_rotation.col(2)).cast<float>();
-        updated[b] =
-            internal::UpdateBlock(frame, in_cam, in_color, block.voxels.data());
-      });
-  BUNDLE_RETURN_IF_ERROR(CheckInterrupt(std::string("during ") + what));
-
-  num_integrated_frames_ += deintegrate ? -1 : 1;
-  if (summary != nullptr) {
-    summary->num_band_blocks = static_cast<int64_t>(band.size());
-    summary->num_allocated_blocks = num_allocated;
-    summary->num_updated_voxels = 0;
-    for (int64_t count : updated) summary->num_updated_voxels += count;
-    summary->seconds = timer.ElapsedSeconds();
+  int64_t num_new = 0;
+  for (const Vector3i& index : frame.band) {
+    if (FindBlock(index) == nullptr) ++num_new;
+  }
+  const int64_t needed = (num_blocks() + num_new) * TsdfBytesPerBlock();
+  if (num_new > 0 && needed > memory_budget_bytes_) {
+    std::ostringstream out;
+    out << "TSDF integration: the TSDF would need "
+        << FormatDouble(needed / (1024.0 * 1024.0), 4) << " MiB ("
+        << num_blocks() << " + " << num_new << " blocks of "
+        << kTsdfVoxelsPerBlock
+        << " voxels) at tsdf.voxel_size = " << FormatDouble(options_.voxel_size)
+        << " m, past its memory budget tsdf.max_memory_mb = "
+        << FormatDouble(memory_budget_bytes_ / (1024.0 * 1024.0), 6)
+        << (options_.max_memory_mb > 0.0 ? ""
+                                         : " (half of the available memory)")
+        << "; use a coarser tsdf.voxel_size or a larger tsdf.max_memory_mb";
+    return InternalError(out.str());
+  }
+  // Allocation in band order keeps block order independent of threads.
+  for (const Vector3i& index : frame.band) {
+    const auto it = block_map_.find(index);
+    if (it != block_map_.end()) {
+      blocks->push_back(it->second);
+      continue;
+    }
+    AllocateBlock(index);
+    blocks->push_back(num_blocks() - 1);
+    ++*num_allocated;
   }
   return Status::Ok();
+}
+
+namespace {
+
+// What UpdateBlock needs of one prepared frame, the same for all its blocks.
+struct FrameGeometry {
+  internal::FrameUpdate update;
+  Matrix3d rotation;  // cam_from_world
+  Vector3d translation;
+  Matrix3d color_rotation;  // color_from_world (= cam_from_world without one)
+  Vector3d color_translation;
+};
+
+FrameGeometry GeometryOf(const TsdfFrame& frame, const TsdfOptions& options) {
+  FrameGeometry g;
+  const bool use_color = !frame.color.empty();
+  g.rotation = frame.cam_from_world.RotationMatrix();
+  g.translation = frame.cam_from_world.translation();
+  const Pose3d& color_from_world =
+      frame.color_from_world ? *frame.color_from_world : frame.cam_from_world;
+  g.color_rotation = color_from_world.RotationMatrix();
+  g.color_translation = color_from_world.translation();
+  internal::FrameUpdate& u = g.update;
+  u.depth = frame.depth.data();
+  u.weight = frame.weight.data();
+  u.color = use_color ? frame.color.data : nullptr;
+  u.color_step = use_color ? static_cast<int>(frame.color.step[0]) : 0;
+  u.cols = frame.camera.width;
+  u.fx = static_cast<float>(frame.camera.fx);
+  u.fy = static_cast<float>(frame.camera.fy);
+  u.cx = static_cast<float>(frame.camera.cx);
+  u.cy = static_cast<float>(frame.camera.cy);
+  // Pixel centres round to 0 .. cols-1: pu in (-0.5, cols - 0.5).
+  u.max_u = static_cast<float>(frame.camera.width) - 0.5f;
+  u.max_v = static_cast<float>(frame.camera.height) - 0.5f;
+  u.truncation = static_cast<float>(options.truncation);
+  u.truncation_per_metre = static_cast<float>(options.truncation_per_metre);
+  u.max_weight = static_cast<float>(
+      std::min<double>(options.max_weight, std::numeric_limits<float>::max()));
+  u.separate_color = use_color && frame.color_from_world.has_value();
+  u.deintegrate = frame.deintegrate;
+  return g;
+}
+
+// Camera coordinates of a block's voxels, stepped per axis (float:
+// micrometres of rounding at tens of metres).
+internal::BlockInCamera BlockIn(const Matrix3d& rotation,
+                                const Vector3d& translation,
+                                const Vector3i& block_index,
+                                double voxel_size) {
+  const Vector3i origin = kTsdfBlockSize * block_index;
+  internal::BlockInCamera in;
+  in.corner = (rotation * (voxel_size * origin.cast<double>()) + translation)
+                  .cast<float>();
+  in.step_x = (voxel_size * rotation.col(0)).cast<float>();
+  in.step_y = (voxel_size * rotation.col(1)).cast<float>();
+  in.step_z = (voxel_size * rotation.col(2)).cast<float>();
+  return in;
+}
+
+}  // namespace
+
+Status TsdfVolume::IntegrateFrames(
+    const std::vector<const TsdfFrame*>& frames,
+    std::vector<TsdfIntegrationSummary>* summaries, size_t* num_fused) {
+  Timer timer;
+  // Blocks of each frame, allocated frame after frame.
+  std::vector<std::vector<int64_t>> frame_blocks(frames.size());
+  std::vector<int64_t> num_allocated(frames.size(), 0);
+  Status status;
+  size_t fused = 0;
+  for (; fused < frames.size(); ++fused) {
+    status = AllocateBand(*frames[fused], &frame_blocks[fused],
+                          &num_allocated[fused]);
+    if (!status.ok()) break;
+  }
+  // (block, frame) pairs grouped by block, frames in order within a group.
+  std::vector<std::pair<int64_t, int32_t>> work;
+  for (size_t f = 0; f < fused; ++f) {
+    for (int64_t b : frame_blocks[f]) {
+      work.emplace_back(b, static_cast<int32_t>(f));
+    }
+  }
+  std::stable_sort(work.begin(), work.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first;
+  });
+  std::vector<size_t> group_begin;
+  for (size_t e = 0; e < work.size(); ++e) {
+    if (e == 0 || work[e].first != work[e - 1].first) group_begin.push_back(e);
+  }
+  group_begin.push_back(work.size());
+  std::vector<FrameGeometry> geometry;
+  geometry.reserve(fused);
+  for (size_t f = 0; f < fused; ++f) {
+    geometry.push_back(GeometryOf(*frames[f], options_));
+  }
+  std::vector<int64_t> updated(work.size(), 0);
+  const double voxel_size = options_.voxel_size;
+  ParallelFor(0, static_cast<int64_t>(group_begin.size()) - 1,
+              options_.num_threads, [&](int64_t g) {
+                if (InterruptSignal() != 0) return;  // reported after the loop
+                for (size_t e = group_begin[g]; e < group_begin[g + 1]; ++e) {
+                  TsdfBlock& block = *blocks_[work[e].first];
+                  const FrameGeometry& frame = geometry[work[e].second];
+                  updated[e] = internal::UpdateBlock(
+                      frame.update,
+                      BlockIn(frame.rotation, frame.translation, block.index,
+                              voxel_size),
+                      BlockIn(frame.color_rotation, frame.color_translation,
+                              block.index, voxel_size),
+                      block.voxels.data());
+                }
+              });
+  const bool removing = !frames.empty() && frames[0]->deintegrate;
+  BUNDLE_RETURN_IF_ERROR(CheckInterrupt(removing ? "during TSDF de-integration"
+                                                 : "during TSDF integration"));
+  for (size_t f = 0; f < fused; ++f) {
+    num_integrated_frames_ += frames[f]->deintegrate ? -1 : 1;
+  }
+  if (num_fused != nullptr) *num_fused = fused;
+  if (summaries != nullptr) {
+    summaries->assign(fused, TsdfIntegrationSummary());
+    for (size_t e = 0; e < work.size(); ++e) {
+      (*summaries)[work[e].second].num_updated_voxels += updated[e];
+    }
+    // The blocks ran all frames at once: each frame gets its preparation
+    // time plus an equal share of that.
+    const double shared = timer.ElapsedSeconds() / std::max<size_t>(fused, 1);
+    for (size_t f = 0; f < fused; ++f) {
+      TsdfIntegrationSummary& s = (*summaries)[f];
+      s.num_band_blocks = static_cast<int64_t>(frames[f]->band.size());
+      s.num_allocated_blocks = num_allocated[f];
+      s.seconds = frames[f]->seconds + shared;
+    }
+  }
+  return status;
+}
+
+Status TsdfVolume::Update(const cv::Mat& depth, const cv::Mat& color,
+                          const CameraIntrinsics& camera,
+                          const Pose3d& world_from_cam,
+                          const Pose3d* world_from_color_cam, bool deintegrate,
+                          TsdfIntegrationSummary* summary) {
+  BUNDLE_RETURN_IF_ERROR(Prepare(depth, color, camera, world_from_cam,
+                                 world_from_color_cam, deintegrate,
+                                 &scratch_frame_));
+  std::vector<TsdfIntegrationSummary> summaries;
+  const Status status = IntegrateFrames(
+      {&scratch_frame_}, summary != nullptr ? &summaries : nullptr);
+  if (status.ok() && summary != nullptr) *summary = summaries[0];
+  return status;
 }
 
 int64_t TsdfVolume::FreeEmptyBlocks() {

@@ -33,6 +33,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -165,6 +166,26 @@ struct TsdfIntegrationSummary {
   double seconds = 0.0;
 };
 
+// A frame made ready for integration by TsdfVolume::Prepare: everything an
+// integration computes from the images and poses before it touches the
+// volume. Frames can be prepared concurrently (Prepare is const) and fused
+// together by IntegrateFrames. Filled by Prepare; read it, do not edit it.
+struct TsdfFrame {
+  // Per pixel (row-major, camera.width x camera.height): the depth that is
+  // integrated (metres; 0 = none) and its observation weight w(d).
+  std::vector<float> depth;
+  std::vector<float> weight;
+  cv::Mat color;  // CV_8UC3 BGR sharing the caller's pixels, or empty
+  CameraIntrinsics camera;
+  Pose3d cam_from_world;  // the depth camera
+  // The colour camera, when it is not the depth camera.
+  std::optional<Pose3d> color_from_world;
+  bool deintegrate = false;
+  // Blocks of the truncation band, sorted (step 1 of the header comment).
+  std::vector<Vector3i> band;
+  double seconds = 0.0;  // time Prepare took
+};
+
 // Const methods may run concurrently with each other; Integrate, Deintegrate,
 // AllocateBlock, FreeEmptyBlocks and Clear need exclusive access (they
 // parallelise internally through ParallelFor).
@@ -216,6 +237,30 @@ class TsdfVolume {
                      const Pose3d& world_from_color_cam,
                      TsdfIntegrationSummary* summary = nullptr);
 
+  // Checks a frame as Integrate does (InvalidArgument on bad images) and
+  // prepares it into *frame (its buffers are reused): integration
+  // (deintegrate false) or de-integration of depth at world_from_depth_cam,
+  // colour at *world_from_color_cam (nullptr: the depth camera). Runs on
+  // options().num_threads threads; may run concurrently with other const
+  // methods and Prepare calls.
+  Status Prepare(const cv::Mat& depth, const cv::Mat& color,
+                 const CameraIntrinsics& camera,
+                 const Pose3d& world_from_depth_cam,
+                 const Pose3d* world_from_color_cam, bool deintegrate,
+                 TsdfFrame* frame) const;
+  // Fuses prepared frames in order, with the bits of fusing them one by one
+  // (Integrate calls this with one frame): blocks are allocated frame after
+  // frame, then every block applies its frames in order while the blocks run
+  // in parallel, so a batch of frames keeps all threads busy. When frames[k]
+  // would pass the memory budget, frames[0, k) are fused and its
+  // InternalError returned; *num_fused (when non-null) is the number of
+  // frames fused. summaries (when non-null) gets one entry per fused frame.
+  // Cancelled on a signal, as Integrate.
+  Status IntegrateFrames(
+      const std::vector<const TsdfFrame*>& frames,
+      std::vector<TsdfIntegrationSummary>* summaries = nullptr,
+      size_t* num_fused = nullptr);
+
   // The block with coordinates `block_index`, allocated (empty voxels) if
   // missing: for building volumes directly (tests, loading). Pointers stay
   // valid until FreeEmptyBlocks or Clear.
@@ -261,6 +306,11 @@ class TsdfVolume {
                 const CameraIntrinsics& camera, const Pose3d& world_from_cam,
                 const Pose3d* world_from_color_cam, bool deintegrate,
                 TsdfIntegrationSummary* summary);
+  // Allocates the missing blocks of frame.band (in band order; none when
+  // de-integrating) and lists the frame's blocks (indices into blocks_) in
+  // *blocks; InternalError, changing nothing, past the memory budget.
+  Status AllocateBand(const TsdfFrame& frame, std::vector<int64_t>* blocks,
+                      int64_t* num_allocated);
   // Sorted, unique blocks touched by the truncation band of the frame;
   // pixel_depth: camera.width x camera.height, row-major, metres of the
   // pixels that are integrated, 0 elsewhere.
@@ -274,10 +324,7 @@ class TsdfVolume {
   std::unordered_map<Vector3i, int64_t, Vector3iHash> block_map_;
   int64_t num_integrated_frames_ = 0;
   int64_t memory_budget_bytes_ = 0;  // options_.MemoryBudgetBytes()
-  // Scratch of Update, kept between frames: per pixel the depth that is
-  // integrated (0 = none) and its weight.
-  std::vector<float> pixel_depth_;
-  std::vector<float> pixel_weight_;
+  TsdfFrame scratch_frame_;          // Update's, kept between frames
 };
 
 }  // namespace bundle

@@ -19,10 +19,10 @@ static_assert(kTsdfBlockSize == 8, "a block row is one Float8");
 
 // The 8 voxels of a block row seen through one camera.
 struct RowProjection {
-  Float8 z;            // camera z, metres
-  Int8 inside;         // projects into the open pixel-centre range
-  Int8 pixel;          // v * cols + u of the nearest pixel; -1 outside
-  Int8 color_offset;   // v * color_step + 3 * u (pixel (0, 0) outside)
+  Float8 z;           // camera z, metres
+  Int8 inside;        // projects into the open pixel-centre range
+  Int8 pixel;         // v * cols + u of the nearest pixel; -1 outside
+  Int8 color_offset;  // v * color_step + 3 * u (pixel (0, 0) outside)
 };
 
 // Voxel x of the row is at row + x * step_x (camera coordinates).
@@ -39,8 +39,8 @@ BUNDLE_VOXEL_INLINE RowProjection ProjectRow(const FrameUpdate& frame,
   const Float8 pv = frame.fy * py * inv_z + frame.cy;
   RowProjection out;
   out.z = pz;
-  out.inside = (pz > 0.0f) & (pu > -0.5f) & (pv > -0.5f) &
-               (pu < frame.max_u) & (pv < frame.max_v);
+  out.inside = (pz > 0.0f) & (pu > -0.5f) & (pv > -0.5f) & (pu < frame.max_u) &
+               (pv < frame.max_v);
   const Int8 u = __builtin_convertvector((out.inside ? pu : zero) + 0.5f, Int8);
   const Int8 v = __builtin_convertvector((out.inside ? pv : zero) + 0.5f, Int8);
   const Int8 outside = {-1, -1, -1, -1, -1, -1, -1, -1};
@@ -93,8 +93,7 @@ BUNDLE_VOXEL_INLINE void StoreRow(const RowVoxels& row, TsdfVoxel* voxels) {
 BUNDLE_VOXEL_INLINE RowVoxels Integrated(const RowVoxels& old, const Float8& w,
                                          const Float8& tsdf,
                                          const Float8 rgb[3],
-                                         const Int8& update,
-                                         float max_weight) {
+                                         const Int8& update, float max_weight) {
   const Float8 nw = old.weight + w;
   const Float8 cap = max_weight - Float8{};
   RowVoxels out;
@@ -176,9 +175,9 @@ int64_t UpdateBlock(const FrameUpdate& frame, const BlockInCamera& in_cam,
                      colored.inside ? colored.color_offset : seen.color_offset,
                      update, rgb);
       }
-      StoreRow(frame.deintegrate ? Deintegrated(old, w, tsdf, rgb, update)
-                                 : Integrated(old, w, tsdf, rgb, update,
-                                              frame.max_weight),
+      StoreRow(frame.deintegrate
+                   ? Deintegrated(old, w, tsdf, rgb, update)
+                   : Integrated(old, w, tsdf, rgb, update, frame.max_weight),
                row_voxels);
     }
   }

@@ -517,6 +517,120 @@ double WrongColorFraction(const AnalyticScene& scene,
   return num_near > 0 ? static_cast<double>(num_wrong) / num_near : 1.0;
 }
 
+// Frames prepared together and fused in one IntegrateFrames call give the
+// bits (and block order) of integrating them one by one, for 1 and 2
+// threads, with and without a separate colour pose, and so does
+// de-integrating them.
+TEST(TsdfVolume, BatchOfFramesMatchesFramesOneByOne) {
+  const AnalyticScene scene;
+  const CameraIntrinsics camera = TestCamera();
+  const std::vector<Pose3d> poses = TestPoses(scene);
+  const Pose3d color_offset(
+      Eigen::Quaterniond(Eigen::AngleAxisd(0.01, Vector3d::UnitY())),
+      Vector3d(0.003, 0.0, 0.0));
+  std::vector<cv::Mat> depths(poses.size());
+  std::vector<cv::Mat> colors(poses.size());
+  TsdfOptions options;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    scene.Render(camera, poses[i], options.max_depth, &depths[i], &colors[i]);
+  }
+  for (int threads : {1, 2}) {
+    options.num_threads = threads;
+    TsdfVolume one_by_one{options};
+    TsdfVolume batched{options};
+    std::vector<TsdfFrame> frames(poses.size());
+    std::vector<const TsdfFrame*> batch;
+    std::vector<Pose3d> color_poses(poses.size());
+    for (size_t i = 0; i < poses.size(); ++i) {
+      // Every other frame has its colour taken at another pose.
+      color_poses[i] = i % 2 == 1 ? poses[i] * color_offset : poses[i];
+      ASSERT_TRUE(
+          one_by_one
+              .Integrate(depths[i], colors[i], camera, poses[i], color_poses[i])
+              .ok());
+      ASSERT_TRUE(batched
+                      .Prepare(depths[i], colors[i], camera, poses[i],
+                               &color_poses[i], /*deintegrate=*/false,
+                               &frames[i])
+                      .ok());
+      batch.push_back(&frames[i]);
+    }
+    std::vector<TsdfIntegrationSummary> summaries;
+    size_t fused = 0;
+    ASSERT_TRUE(batched.IntegrateFrames(batch, &summaries, &fused).ok());
+    EXPECT_EQ(fused, poses.size());
+    ASSERT_EQ(summaries.size(), poses.size());
+    EXPECT_GT(summaries[0].num_allocated_blocks, 0);
+    EXPECT_GT(summaries.back().num_updated_voxels, 0);
+    ExpectSameVoxels(one_by_one, batched, "threads " + std::to_string(threads));
+    EXPECT_EQ(batched.Stats().num_integrated_frames,
+              static_cast<int64_t>(poses.size()));
+
+    for (size_t i = 0; i < poses.size(); ++i) {
+      ASSERT_TRUE(one_by_one
+                      .Deintegrate(depths[i], colors[i], camera, poses[i],
+                                   color_poses[i])
+                      .ok());
+      ASSERT_TRUE(batched
+                      .Prepare(depths[i], colors[i], camera, poses[i],
+                               &color_poses[i], /*deintegrate=*/true,
+                               &frames[i])
+                      .ok());
+    }
+    ASSERT_TRUE(batched.IntegrateFrames(batch).ok());
+    ExpectSameVoxels(one_by_one, batched,
+                     "de-integrated, threads " + std::to_string(threads));
+    EXPECT_EQ(batched.Stats().num_integrated_frames, 0);
+  }
+}
+
+// A batch that passes the memory budget at frame k fuses the frames before
+// it, leaves the rest out and says how many it fused.
+TEST(TsdfVolume, BatchStopsAtTheFramePastTheMemoryBudget) {
+  const AnalyticScene scene;
+  const CameraIntrinsics camera = TestCamera();
+  const std::vector<Pose3d> poses = TestPoses(scene);
+  ASSERT_GE(poses.size(), 3u);
+  TsdfOptions options;
+  // Room for the first frame's blocks only.
+  TsdfVolume probe{options};
+  cv::Mat depth;
+  cv::Mat color;
+  scene.Render(camera, poses[0], options.max_depth, &depth, &color);
+  TsdfIntegrationSummary first;
+  ASSERT_TRUE(probe.Integrate(depth, color, camera, poses[0], &first).ok());
+  options.max_memory_mb = (first.num_allocated_blocks + 1) *
+                          static_cast<double>(TsdfBytesPerBlock()) /
+                          (1024.0 * 1024.0);
+  TsdfVolume volume{options};
+  std::vector<cv::Mat> depths(poses.size());
+  std::vector<cv::Mat> colors(poses.size());
+  std::vector<TsdfFrame> frames(poses.size());
+  std::vector<const TsdfFrame*> batch;
+  for (size_t i = 0; i < poses.size(); ++i) {
+    scene.Render(camera, poses[i], options.max_depth, &depths[i], &colors[i]);
+    ASSERT_TRUE(volume
+                    .Prepare(depths[i], colors[i], camera, poses[i], nullptr,
+                             /*deintegrate=*/false, &frames[i])
+                    .ok());
+    batch.push_back(&frames[i]);
+  }
+  size_t fused = 0;
+  const Status status = volume.IntegrateFrames(batch, nullptr, &fused);
+  EXPECT_EQ(status.code(), StatusCode::kInternal) << status.ToString();
+  EXPECT_NE(status.message().find("tsdf.max_memory_mb"), std::string::npos)
+      << status.message();
+  ASSERT_GE(fused, 1u);
+  ASSERT_LT(fused, poses.size());
+  EXPECT_EQ(volume.Stats().num_integrated_frames, static_cast<int64_t>(fused));
+  // The fused prefix equals integrating just those frames.
+  TsdfVolume prefix{options};
+  for (size_t i = 0; i < fused; ++i) {
+    ASSERT_TRUE(prefix.Integrate(depths[i], colors[i], camera, poses[i]).ok());
+  }
+  ExpectSameVoxels(prefix, volume, "prefix");
+}
+
 // Depth and colour taken from different poses (depth/colour time offset):
 // the two-pose Integrate looks the colour up in the colour camera.
 TEST(TsdfVolume, ColourComesFromTheColourCamera) {
