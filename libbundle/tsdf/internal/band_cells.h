@@ -4,13 +4,13 @@
 // (Amanatides & Woo 1987). Private to libbundle/tsdf.
 //
 // A row is done in two passes: the segments' end points, cells, steps and
-// DDA parameters for a run of pixels (vectorised: an AVX2 clone besides the
-// baseline one, chosen at load time, no fused multiply-adds), then the walk
-// of each segment. The end points are (t + d * z) * s + o with d the ray's
-// world direction: equal up to rounding to (R (ray z) + t) * s + o, so the
-// band can differ from one computed that way only where an end point lies
-// within a rounding error of a block boundary. Both clones give the same
-// bits.
+// DDA parameters for a run of pixels (four pixels per SIMD vector,
+// internal/lanes.h; an AVX2 clone besides the baseline one, chosen at load
+// time, no fused multiply-adds), then the walk of each segment. The end
+// points are (t + d * z) * s + o with d the ray's world direction: equal up
+// to rounding to (R (ray z) + t) * s + o, so the band can differ from one
+// computed that way only where an end point lies within a rounding error of
+// a block boundary. Both clones give the same bits.
 #ifndef LIBBUNDLE_TSDF_INTERNAL_BAND_CELLS_H_
 #define LIBBUNDLE_TSDF_INTERNAL_BAND_CELLS_H_
 

@@ -1,8 +1,9 @@
 // One benchmark per bundling stage on the small synthetic fixture (31-frame
 // noisy sweep at 320x240, three chunks): the frame stage per frame, the
 // chunk stage per chunk, the global stage, propagation and the refinement,
-// each from the previous stages' outputs computed once. 1 thread unless the
-// benchmark's argument says otherwise.
+// each from the previous stages' outputs computed once; and the fusion stage
+// on TUM fr1/xyz frames. 1 thread unless the benchmark's argument says
+// otherwise.
 #include <memory>
 
 #include <benchmark/benchmark.h>
@@ -11,8 +12,11 @@
 #include "libbundle/bundling/frame_stage.h"
 #include "libbundle/bundling/global_stage.h"
 #include "libbundle/bundling/propagation.h"
+#include "libbundle/bundling/reconstruction.h"
 #include "libbundle/bundling/refinement_stage.h"
+#include "libbundle/io/sequence.h"
 #include "tests/testing/bundling.h"
+#include "tests/testing/testing.h"
 
 namespace bundle {
 namespace {
@@ -110,6 +114,44 @@ void BM_Refinement(benchmark::State& state) {
   state.SetLabel("31 frames");
 }
 BENCHMARK(BM_Refinement)->Unit(benchmark::kMillisecond);
+
+// The fusion stage (FuseFrames, as `reconstruct` runs it) on the first 64
+// frames of ../shared/data/tum_fr1_xyz_300 at their ground-truth poses: read
+// (PNG decoding), preprocess, prepare and integrate at 1 cm voxels.
+// Argument: threads. ms_per_frame is wall time.
+void BM_FuseFramesTum(benchmark::State& state) {
+  const std::string path = testing::SharedDataPath("tum_fr1_xyz_300");
+  if (path.empty()) return state.SkipWithError("tum_fr1_xyz_300 not found");
+  const std::unique_ptr<SequenceReader> reader =
+      std::move(OpenSequence(path).value());
+  constexpr int kFrames = 64;
+  std::vector<FrameResult> frames(kFrames);
+  for (int i = 0; i < kFrames; ++i) {
+    frames[i].index = i;
+    frames[i].valid = true;
+    frames[i].world_from_cam =
+        reader->Frame(i).world_from_cam_gt.value_or(Pose3d());
+  }
+  const int threads = static_cast<int>(state.range(0));
+  TsdfOptions tsdf;
+  tsdf.num_threads = threads;
+  for (auto _ : state) {
+    TsdfVolume volume{tsdf};
+    FusionSummary summary;
+    CHECK(FuseFrames(*reader, frames, FrameOptions(), threads,
+                     /*show_progress=*/false, &volume, &summary)
+              .ok());
+    CHECK_EQ(summary.num_integrated, kFrames);
+  }
+  state.counters["ms_per_frame"] = benchmark::Counter(
+      1e-3 * kFrames, benchmark::Counter::kIsIterationInvariantRate |
+                          benchmark::Counter::kInvert);
+}
+BENCHMARK(BM_FuseFramesTum)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace bundle
