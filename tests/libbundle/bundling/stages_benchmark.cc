@@ -118,7 +118,7 @@ BENCHMARK(BM_Refinement)->Unit(benchmark::kMillisecond);
 // The fusion stage (FuseFrames, as `reconstruct` runs it) on the first 64
 // frames of ../shared/data/tum_fr1_xyz_300 at their ground-truth poses: read
 // (PNG decoding), preprocess, prepare and integrate at 1 cm voxels.
-// Argument: threads. ms_per_frame is wall time.
+// Argument: threads. per_frame is the wall time per frame.
 void BM_FuseFramesTum(benchmark::State& state) {
   const std::string path = testing::SharedDataPath("tum_fr1_xyz_300");
   if (path.empty()) return state.SkipWithError("tum_fr1_xyz_300 not found");
@@ -143,9 +143,9 @@ void BM_FuseFramesTum(benchmark::State& state) {
               .ok());
     CHECK_EQ(summary.num_integrated, kFrames);
   }
-  state.counters["ms_per_frame"] = benchmark::Counter(
-      1e-3 * kFrames, benchmark::Counter::kIsIterationInvariantRate |
-                          benchmark::Counter::kInvert);
+  state.counters["per_frame"] = benchmark::Counter(
+      kFrames, benchmark::Counter::kIsIterationInvariantRate |
+                   benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_FuseFramesTum)
     ->Arg(1)
