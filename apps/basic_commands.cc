@@ -18,13 +18,6 @@
 
 namespace bundle {
 
-std::string InvalidFrameLine(int index, const std::string& message) {
-  const std::string prefix = "frame " + std::to_string(index) + ": ";
-  const bool repeats = message.compare(0, prefix.size(), prefix) == 0;
-  return "frame " + std::to_string(index) +
-         " invalid: " + (repeats ? message.substr(prefix.size()) : message);
-}
-
 int ReportStatus(const std::string& command, const Status& status) {
   if (!status.ok()) {
     std::cerr << "bundlekit " << command << ": " << status.ToString() << "\n";

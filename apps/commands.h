@@ -9,6 +9,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include "libbundle/io/invalid_frame.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
@@ -65,9 +66,7 @@ class NewFolders {
 // exit code for it.
 int ReportStatus(const std::string& command, const Status& status);
 
-// "frame N invalid: WHY", the line a command prints for a frame it skips;
-// WHY is `message` without the "frame N: " the sequence readers begin it with.
-std::string InvalidFrameLine(int index, const std::string& message);
+// InvalidFrameLine: libbundle/io/invalid_frame.h.
 
 }  // namespace bundle
 

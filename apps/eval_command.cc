@@ -1,30 +1,17 @@
 // bundlekit eval: ATE / RPE of an estimated trajectory against ground truth
 // exactly as TUM's evaluate_ate.py / evaluate_rpe.py define them, an SVG
-// plot, and mesh accuracy / completeness.
-#include <cmath>
-#include <cstdio>
+// plot, and mesh accuracy / completeness
+// (libbundle/controllers/evaluation_controller.h).
 #include <iostream>
 #include <memory>
-#include <optional>
-#include <sstream>
-
-#include <nlohmann/json.hpp>
+#include <string>
 
 #include "apps/commands.h"
-#include "libbundle/eval/html_report.h"
-#include "libbundle/eval/mesh_eval.h"
-#include "libbundle/eval/trajectory_eval.h"
-#include "libbundle/eval/trajectory_plot.h"
-#include "libbundle/io/ply.h"
-#include "libbundle/io/trajectory_io.h"
+#include "libbundle/controllers/evaluation_controller.h"
 #include "libbundle/util/file_util.h"
-#include "libbundle/util/string_util.h"
 
 namespace bundle {
 namespace {
-
-// Fewer matched poses than this get a warning: the alignment absorbs them.
-constexpr size_t kMinMeaningfulPoses = 4;
 
 struct EvalArgs {
   std::string gt;
@@ -49,272 +36,75 @@ struct EvalArgs {
   bool delta_unit_given = false;
 };
 
-StatusOr<Trajectory> LoadTrajectory(const std::string& path,
-                                    const std::string& format) {
-  if (format == "tum") return ReadTumTrajectory(path);
-  if (format == "log") return ReadRedwoodLog(path);
-  return ReadTrajectory(path);
-}
-
-std::string Fixed(double value) {
-  if (!(std::fabs(value) < 1e15)) return FormatDouble(value);  // no 300 digits
-  char buffer[32];
-  std::snprintf(buffer, sizeof(buffer), "%.6f", value);
-  return buffer;
-}
-
-nlohmann::json StatsJson(const ErrorStats& s) {
-  return {{"count", s.count},   {"rmse", s.rmse}, {"mean", s.mean},
-          {"median", s.median}, {"std", s.std},   {"min", s.min},
-          {"max", s.max}};
-}
-
-std::string StatsRow(const std::string& label, const ErrorStats& s) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof(buffer),
-                "%-22s %10.6f %10.6f %10.6f %10.6f %10.6f %10.6f\n",
-                label.c_str(), s.rmse, s.mean, s.median, s.std, s.min, s.max);
-  return buffer;
-}
-
-std::string StatsHeader(const std::string& label) {
-  char buffer[160];
-  std::snprintf(buffer, sizeof(buffer), "%-22s %10s %10s %10s %10s %10s %10s\n",
-                label.c_str(), "rmse", "mean", "median", "std", "min", "max");
-  return buffer;
-}
-
-std::string DeltaName(const RpeOptions& options) {
-  return FormatDouble(options.delta, 6) + " " + RpeUnitName(options.unit);
-}
-
-// Runs the evaluation; InvalidArgument for bad usage (exit code 2).
-Status RunEval(const EvalArgs& args) {
-  const bool trajectories = !args.gt.empty() || !args.est.empty();
-  const bool meshes = !args.mesh.empty() || !args.gt_mesh.empty();
-  if (!trajectories && !meshes) {
-    return InvalidArgument(
-        "nothing to evaluate; give --gt GT --est EST and/or --mesh EST.ply "
-        "--gt-mesh GT.ply");
-  }
-  if (trajectories && (args.gt.empty() || args.est.empty())) {
-    return InvalidArgument("--gt and --est go together");
-  }
-  if (meshes && (args.mesh.empty() || args.gt_mesh.empty())) {
-    return InvalidArgument("--mesh and --gt-mesh go together");
-  }
-  if (!args.plot.empty() && !trajectories) {
-    return InvalidArgument("--plot needs --gt and --est");
-  }
+// The evaluation the flags ask for; InvalidArgument for a bad --delta-unit
+// (the rest is checked by EvaluationOptions::Validate).
+StatusOr<EvaluationOptions> EvaluationOptionsOf(const EvalArgs& args) {
   RpeUnit unit = RpeUnit::kSeconds;
   if (!ParseRpeUnit(args.delta_unit, &unit)) {
     return InvalidArgument("--delta-unit '" + args.delta_unit +
                            "'; expected f, s, m, rad or deg");
   }
-  AteOptions ate_options;
-  ate_options.max_difference = args.max_difference;
-  ate_options.offset = args.offset;
-  ate_options.estimate_scale = args.scale;
-  std::string error;
-  if (!ate_options.Validate(&error)) {
-    return InvalidArgument(error);
-  }
+  EvaluationOptions options;
+  options.gt = args.gt;
+  options.est = args.est;
+  options.format = args.format;
+  options.ate.max_difference = args.max_difference;
+  options.ate.offset = args.offset;
+  options.ate.estimate_scale = args.scale;
   // Fixed deltas: the one asked for, or both 1 s and 1 frame.
-  std::vector<RpeOptions> rpe_options;
-  const bool explicit_delta = args.delta_given || args.delta_unit_given;
-  if (explicit_delta) {
-    RpeOptions options;
-    options.delta = args.delta;
-    options.unit = unit;
-    rpe_options.push_back(options);
+  options.explicit_delta = args.delta_given || args.delta_unit_given;
+  if (options.explicit_delta) {
+    RpeOptions rpe;
+    rpe.delta = args.delta;
+    rpe.unit = unit;
+    options.rpe.push_back(rpe);
   } else {
-    RpeOptions seconds;
     RpeOptions frames;
     frames.unit = RpeUnit::kFrames;
-    rpe_options = {seconds, frames};
+    options.rpe = {RpeOptions(), frames};
   }
-  for (RpeOptions& options : rpe_options) {
-    options.offset = args.offset;
-    options.all_pairs = args.all_pairs;
-    if (!options.Validate(&error)) {
-      return InvalidArgument(error);
-    }
+  for (RpeOptions& rpe : options.rpe) {
+    rpe.offset = args.offset;
+    rpe.all_pairs = args.all_pairs;
   }
-  if (args.all_pairs) rpe_options.resize(1);
-  MeshEvalOptions mesh_options;
-  mesh_options.threshold = args.mesh_threshold;
-  mesh_options.sample_spacing = args.mesh_spacing;
-  if (!mesh_options.Validate(&error)) {
-    return InvalidArgument(error);
-  }
+  if (args.all_pairs) options.rpe.resize(1);
+  options.plot = args.plot;
+  options.mesh = args.mesh;
+  options.gt_mesh = args.gt_mesh;
+  options.mesh_eval.threshold = args.mesh_threshold;
+  options.mesh_eval.sample_spacing = args.mesh_spacing;
+  options.mesh_as_is = args.mesh_as_is;
+  return options;
+}
 
-  nlohmann::json json;
-  std::ostringstream text;
-  HtmlReport report("bundlekit eval: " +
-                    (trajectories ? args.est + " vs " + args.gt
-                                  : args.mesh + " vs " + args.gt_mesh));
-  // The alignment of the cameras' views (AteResult::gt_from_est_views),
-  // applied to the mesh (unless --mesh-as-is).
-  std::optional<Similarity> gt_from_est;
-  if (trajectories) {
-    StatusOr<Trajectory> gt = LoadTrajectory(args.gt, args.format);
-    if (!gt.ok()) return gt.status();
-    StatusOr<Trajectory> est = LoadTrajectory(args.est, args.format);
-    if (!est.ok()) return est.status();
-    StatusOr<AteResult> ate = ComputeAte(*gt, *est, ate_options);
-    if (!ate.ok()) return ate.status();
-    if (ate->matches.size() < kMinMeaningfulPoses) {
-      // The alignment has 6 (7 with scale) degrees of freedom: it fits one
-      // to three poses (almost) exactly, and ATE ~ 0 says nothing.
-      std::cerr << "bundlekit eval: warning: only " << ate->matches.size()
-                << " matched pose(s); the ATE of fewer than "
-                << kMinMeaningfulPoses
-                << " is mostly absorbed by the alignment and says little\n";
-    }
-
-    gt_from_est = ate->gt_from_est_views;
-    const double scale = ate->gt_from_est.scale;
-    text << "ground truth:  " << args.gt << " (" << gt->size() << " poses)\n"
-         << "estimate:      " << args.est << " (" << ate->num_est
-         << " valid poses, " << ate->num_est_invalid << " invalid)\n"
-         << "matched:       " << ate->matches.size() << " poses within "
-         << FormatDouble(args.max_difference) << " s\n"
-         << "alignment:     "
-         << (args.scale
-                 ? "similarity (Umeyama), scale " + FormatDouble(scale, 9)
-                 : std::string("rigid (Horn), no scale"))
-         << "\n\n"
-         << StatsHeader("ATE")
-         << StatsRow("  translation [m]", ate->translation);
-    json["ground_truth"] = {{"path", args.gt}, {"poses", gt->size()}};
-    json["estimate"] = {{"path", args.est},
-                        {"valid_poses", ate->num_est},
-                        {"invalid_poses", ate->num_est_invalid}};
-    json["ate"] = StatsJson(ate->translation);
-    json["ate"]["matched"] = ate->matches.size();
-    json["ate"]["max_difference"] = args.max_difference;
-    json["ate"]["scale"] = scale;
-    json["ate"]["scale_estimated"] = args.scale;
-
-    text << "\n" << StatsHeader("RPE");
-    json["rpe"] = nlohmann::json::array();
-    std::optional<RpeResult> first_rpe;
-    for (RpeOptions options : rpe_options) {
-      if (args.scale) options.scale = scale;
-      StatusOr<RpeResult> rpe = ComputeRpe(*gt, *est, options);
-      const std::string name =
-          options.all_pairs ? std::string("all pairs") : DeltaName(options);
-      nlohmann::json entry = {{"delta", options.delta},
-                              {"unit", RpeUnitName(options.unit)},
-                              {"all_pairs", options.all_pairs}};
-      if (!rpe.ok()) {
-        // A default delta the data is too short for is reported, not fatal;
-        // one the user asked for is.
-        if (explicit_delta || options.all_pairs) {
-          return rpe.status();
-        }
-        text << "  " << name << ": not available: " << rpe.status().message()
-             << "\n";
-        entry["error"] = rpe.status().message();
-        json["rpe"].push_back(entry);
-        continue;
-      }
-      text << StatsRow("  " + name + " trans [m]", rpe->translation)
-           << StatsRow("  " + name + " rot [deg]", rpe->rotation);
-      if (!first_rpe) first_rpe = *rpe;
-      entry["pairs"] = rpe->pairs.size();
-      entry["translation"] = StatsJson(rpe->translation);
-      entry["rotation_deg"] = StatsJson(rpe->rotation);
-      json["rpe"].push_back(entry);
-    }
-    report.AddSection("Trajectory");
-    report.AddParagraph(
-        std::to_string(ate->matches.size()) + " matched poses; RPE over " +
-        (first_rpe ? std::to_string(first_rpe->pairs.size()) + " pairs"
-                   : std::string("no pairs (too short)")) +
-        (args.scale ? "; similarity alignment" : "; rigid alignment"));
-    AddTrajectoryFigures(*gt, *est, *ate, first_rpe ? &*first_rpe : nullptr,
-                         &report);
-    if (!args.plot.empty()) {
-      TrajectoryPlotOptions plot_options;
-      plot_options.title = "ATE RMSE " +
-                           FormatDouble(ate->translation.rmse, 4) +
-                           " m: " + args.est + " vs " + args.gt;
-      const Status written =
-          WriteTrajectoryPlotSvg(args.plot, *gt, *est, *ate, plot_options);
-      if (!written.ok()) return written;
-      text << "\nplot:          " << args.plot << "\n";
-      json["plot"] = args.plot;
-    }
+class EvalMessages : public EvaluationObserver {
+ public:
+  void OnWarning(const std::string& warning) override {
+    std::cerr << "bundlekit eval: warning: " << warning << "\n";
   }
-  if (meshes) {
-    StatusOr<TriangleMesh> estimate = ReadPly(args.mesh);
-    if (!estimate.ok()) return estimate.status();
-    StatusOr<TriangleMesh> ground_truth = ReadPly(args.gt_mesh);
-    if (!ground_truth.ok()) return ground_truth.status();
-    const bool align = gt_from_est && !args.mesh_as_is;
-    StatusOr<MeshEvalResult> result =
-        EvaluateMesh(align ? AlignMesh(*estimate, *gt_from_est) : *estimate,
-                     *ground_truth, mesh_options);
-    if (!result.ok()) {
-      return DataError(args.mesh + " vs " + args.gt_mesh + ": " +
-                       result.status().message());
-    }
-    if (trajectories) text << "\n";
-    text << "mesh:          " << args.mesh << " (" << estimate->vertices.size()
-         << " vertices)\n"
-         << "gt mesh:       " << args.gt_mesh << " ("
-         << ground_truth->faces.size() << " faces, " << result->num_gt_samples
-         << " surface samples)\n"
-         << "mesh frame:    "
-         << (align ? "mapped by the alignment of the trajectory's views"
-                   : "as is (no alignment)")
-         << "\n\n"
-         << StatsHeader("mesh [m]") << StatsRow("  accuracy", result->accuracy)
-         << StatsRow("  completeness dist", result->completeness_distance)
-         << "  within " << FormatDouble(result->threshold) << " m: precision "
-         << Fixed(result->precision) << ", completeness "
-         << Fixed(result->completeness) << ", F-score "
-         << Fixed(result->f_score) << "\n";
-    report.AddSection("Mesh");
-    report.AddKeyValues(
-        {{"mesh", args.mesh},
-         {"ground-truth mesh", args.gt_mesh},
-         {"accuracy mean / median / max [m]",
-          FormatDouble(result->accuracy.mean, 4) + " / " +
-              FormatDouble(result->accuracy.median, 4) + " / " +
-              FormatDouble(result->accuracy.max, 4)},
-         {"completeness within " + FormatDouble(result->threshold) + " m",
-          Fixed(result->completeness)},
-         {"precision", Fixed(result->precision)},
-         {"F-score", Fixed(result->f_score)}});
-    json["mesh"] = {
-        {"path", args.mesh},
-        {"gt_path", args.gt_mesh},
-        {"aligned_by_views", align},
-        {"threshold", result->threshold},
-        {"accuracy", StatsJson(result->accuracy)},
-        {"completeness_distance", StatsJson(result->completeness_distance)},
-        {"precision", result->precision},
-        {"completeness", result->completeness},
-        {"f_score", result->f_score},
-        {"gt_samples", result->num_gt_samples}};
+};
+
+// Runs the evaluation; InvalidArgument for bad usage (exit code 2).
+Status RunEval(const EvalArgs& args) {
+  StatusOr<EvaluationOptions> options = EvaluationOptionsOf(args);
+  if (!options.ok()) return options.status();
+  EvalMessages messages;
+  StatusOr<EvaluationResult> result =
+      EvaluationController(*options).Run(&messages);
+  if (!result.ok()) return result.status();
+  if (!args.plot.empty()) {
+    BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(args.plot, result->plot_svg));
   }
+  std::string text = result->text;
   if (!args.out.empty()) {
-    Status written = CreateDirectories(args.out);
-    if (written.ok()) {
-      written = WriteFileAtomically(JoinPath(args.out, "report.json"),
-                                    json.dump(2) + "\n");
-    }
-    if (written.ok()) written = report.Write(JoinPath(args.out, "report.html"));
-    if (!written.ok()) return written;
-    text << "\nreport:        " << JoinPath(args.out, "report.html") << "\n";
+    BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
+    BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(
+        JoinPath(args.out, "report.json"), result->json.dump(2) + "\n"));
+    BUNDLE_RETURN_IF_ERROR(
+        result->report.Write(JoinPath(args.out, "report.html")));
+    text += "\nreport:        " + JoinPath(args.out, "report.html") + "\n";
   }
-  if (args.json) {
-    std::cout << json.dump(2) << "\n";
-  } else {
-    std::cout << text.str();
-  }
+  std::cout << (args.json ? result->json.dump(2) + "\n" : text);
   return Status::Ok();
 }
 

@@ -55,52 +55,37 @@ Json ProblemJson(const BundleProblem& problem) {
   return j;
 }
 
-Status RunSolve(const SolveArgs& args) {
-  // Config first: a bad config stops before the problem is read.
-  StatusOr<SolverConfig> config = LoadSolverConfig(args.config, args.sets);
-  if (!config.ok()) return config.status();
-  StatusOr<BundleProblem> problem = ReadBundleProblem(args.problem);
-  if (!problem.ok()) return problem.status();
-  BUNDLE_RETURN_IF_ERROR(problem->Validate());
-  BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
-
-  StatusOr<std::unique_ptr<NllsSolver>> solver = CreateSolver(config->solver);
-  if (!solver.ok()) return solver.status();
-  NllsProblem nlls = problem->BuildNllsProblem();
-  const SolverSummary summary = (*solver)->Solve(&nlls);
-  if (!args.quiet)
-    std::cout << config->name << ": " << summary.BriefReport() << "\n";
-
-  Trajectory poses;
-  for (int i = 0; i < problem->NumPoses(); ++i) {
-    poses.push_back({static_cast<double>(i), problem->pose(i), true});
-  }
-  BUNDLE_RETURN_IF_ERROR(
-      WriteTumTrajectory(JoinPath(args.out, "poses.txt"), poses));
-
+// summary.json: problem, problem_size, config, summary.
+Json SummaryJson(const std::string& path, const BundleProblem& problem,
+                 const SolverConfig& config, const SolverSummary& summary) {
   Json json;
-  json["problem"] = args.problem;
-  json["problem_size"] = ProblemJson(*problem);
-  json["config"] = {{"name", config->name},
-                    {"source", config->source},
-                    {"solver", config->solver.Name()}};
+  json["problem"] = path;
+  json["problem_size"] = ProblemJson(problem);
+  json["config"] = {{"name", config.name},
+                    {"source", config.source},
+                    {"solver", config.solver.Name()}};
   json["summary"] = SolverSummaryJson(summary, true);
-  BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "summary.json"),
-                                             json.dump(2) + "\n"));
+  return json;
+}
 
-  HtmlReport report("bundlekit solve: " + args.problem);
+// report.html: the problem, the solver's outcome, convergence plots and a
+// table of the iterations.
+HtmlReport SolveReport(const Json& json, const SolverConfig& config,
+                       const SolverSummary& summary) {
+  const std::string path = json["problem"].get<std::string>();
+  HtmlReport report("bundlekit solve: " + path);
   report.AddSection("Problem");
   const Json& size = json["problem_size"];
   report.AddKeyValues(
-      {{"file", args.problem},
-       {"poses (constant)", std::to_string(problem->NumPoses()) + " (" +
-                                size["constant_poses"].dump() + ")"},
+      {{"file", path},
+       {"poses (constant)",
+        size["poses"].dump() + " (" + size["constant_poses"].dump() + ")"},
        {"sparse correspondences", size["sparse_correspondences"].dump()},
        {"dense frames / pairs",
         size["dense_frames"].dump() + " / " + size["dense_pairs"].dump()}});
   report.AddSection("Solver");
   report.AddKeyValues(
-      {{"config", config->name + " (" + config->source + ")"},
+      {{"config", config.name + " (" + config.source + ")"},
        {"solver", summary.solver},
        {"termination", std::string(TerminationTypeName(summary.termination)) +
                            ": " + summary.message},
@@ -117,7 +102,7 @@ Status RunSolve(const SolveArgs& args) {
     options.x_label = by_time ? "time [s]" : "iteration";
     options.y_label = "cost";
     options.log_y = true;
-    report.AddLineChart({ConvergenceSeries(config->name, summary, by_time)},
+    report.AddLineChart({ConvergenceSeries(config.name, summary, by_time)},
                         options);
   }
   std::vector<std::vector<std::string>> rows;
@@ -131,7 +116,37 @@ Status RunSolve(const SolveArgs& args) {
   report.AddTable({"iteration", "cost", "max |gradient|", "|step|", "accepted",
                    "linear iterations", "time [s]"},
                   rows);
-  BUNDLE_RETURN_IF_ERROR(report.Write(JoinPath(args.out, "report.html")));
+  return report;
+}
+
+Status RunSolve(const SolveArgs& args) {
+  // Config first: a bad config stops before the problem is read.
+  StatusOr<SolverConfig> config = LoadSolverConfig(args.config, args.sets);
+  if (!config.ok()) return config.status();
+  StatusOr<BundleProblem> problem = ReadBundleProblem(args.problem);
+  if (!problem.ok()) return problem.status();
+  BUNDLE_RETURN_IF_ERROR(problem->Validate());
+  BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
+
+  StatusOr<std::unique_ptr<NllsSolver>> solver = CreateSolver(config->solver);
+  if (!solver.ok()) return solver.status();
+  NllsProblem nlls = problem->BuildNllsProblem();
+  const SolverSummary summary = (*solver)->Solve(&nlls);
+  if (!args.quiet) {
+    std::cout << config->name << ": " << summary.BriefReport() << "\n";
+  }
+
+  Trajectory poses;
+  for (int i = 0; i < problem->NumPoses(); ++i) {
+    poses.push_back({static_cast<double>(i), problem->pose(i), true});
+  }
+  BUNDLE_RETURN_IF_ERROR(
+      WriteTumTrajectory(JoinPath(args.out, "poses.txt"), poses));
+  const Json json = SummaryJson(args.problem, *problem, *config, summary);
+  BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "summary.json"),
+                                             json.dump(2) + "\n"));
+  BUNDLE_RETURN_IF_ERROR(SolveReport(json, *config, summary)
+                             .Write(JoinPath(args.out, "report.html")));
   if (!summary.IsSolutionUsable()) {
     return DataError("solver " + summary.solver +
                      " failed: " + summary.message);

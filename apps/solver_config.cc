@@ -6,17 +6,8 @@
 #include "libbundle/io/config.h"
 #include "libbundle/io/embedded_configs.h"
 #include "libbundle/util/string_util.h"
-#include "libbundle/util/validation.h"
 
 namespace bundle {
-
-bool SolverConfig::Validate(std::string* error) const {
-  if (!(cost_tolerance >= 0.0)) {
-    return ValidationError(error, "compare.cost_tolerance", cost_tolerance,
-                           "must be >= 0");
-  }
-  return solver.Validate(error);
-}
 
 StatusOr<SolverConfig> LoadSolverConfig(
     const std::string& path, const std::vector<std::string>& overrides) {
@@ -64,20 +55,6 @@ StatusOr<SolverConfig> LoadSolverConfig(
     return InvalidArgument(result.source + ": " + error);
   }
   return result;
-}
-
-ChartSeries ConvergenceSeries(const std::string& name,
-                              const SolverSummary& summary, bool by_time) {
-  ChartSeries series;
-  series.name = name;
-  series.markers = !by_time || summary.per_iteration.size() <= 60;
-  for (const IterationSummary& it : summary.per_iteration) {
-    if (!it.step_accepted && it.iteration > 0) continue;
-    series.points.emplace_back(
-        by_time ? it.cumulative_time_s : static_cast<double>(it.iteration),
-        it.cost);
-  }
-  return series;
 }
 
 }  // namespace bundle

@@ -1,6 +1,6 @@
 // Solver config files (configs/solvers/*.yaml) of `bundlekit solve` and
-// `bundlekit compare`, and what both write about a solve (SolverSummaryJson:
-// libbundle/controllers/report_json.h).
+// `bundlekit compare`; what both write about a solve (SolverSummaryJson,
+// ConvergenceSeries) is libbundle/controllers/report_json.h's.
 //
 // A solver config holds
 // - solver.<key>: every key of SolverOptions' field list
@@ -19,25 +19,13 @@
 #include <string>
 #include <vector>
 
+#include "libbundle/controllers/comparison_controller.h"
 #include "libbundle/controllers/report_json.h"
-#include "libbundle/eval/svg_chart.h"
 #include "libbundle/util/status.h"
-#include "solvers/solver_options.h"
-#include "solvers/solver_summary.h"
 
 namespace bundle {
 
-struct SolverConfig {
-  std::string name;    // compare.name, or the file stem
-  std::string source;  // the path, or "<path> (embedded)"
-  SolverOptions solver;
-  // compare.cost_tolerance: relative, >= 0.
-  double cost_tolerance = 1e-6;
-
-  // Message names the key: "compare.cost_tolerance = -1; must be >= 0",
-  // then SolverOptions::Validate's.
-  bool Validate(std::string* error) const;
-};
+// SolverConfig: libbundle/controllers/comparison_controller.h.
 
 // Reads `path`, a file or, when no such file exists, a config embedded from
 // configs/ ("solvers/gn_pcg.yaml", also spelled "configs/solvers/..."), then
@@ -46,13 +34,6 @@ struct SolverConfig {
 // neither a file nor an embedded config has that path.
 StatusOr<SolverConfig> LoadSolverConfig(
     const std::string& path, const std::vector<std::string>& overrides = {});
-
-// Cost against iteration number (by_time = false) or cumulative time in
-// seconds (by_time = true), one point per accepted iteration record
-// (iteration 0 is the initial cost, at the time set-up and the first
-// evaluation took).
-ChartSeries ConvergenceSeries(const std::string& name,
-                              const SolverSummary& summary, bool by_time);
 
 }  // namespace bundle
 

@@ -26,7 +26,6 @@
 // both files (the frames not tracked marked invalid) and exits 1.
 #include <iostream>
 #include <memory>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,16 +37,12 @@
 #include "apps/sequence_options.h"
 #include "apps/third_party_log.h"
 #include "apps/tracking_config.h"
-#include "libbundle/eval/trajectory_eval.h"
-#include "libbundle/frames/frame.h"
+#include "libbundle/controllers/tracking_controller.h"
 #include "libbundle/io/config.h"
 #include "libbundle/io/sequence.h"
 #include "libbundle/io/trajectory_io.h"
-#include "libbundle/tracking/tracker.h"
 #include "libbundle/util/file_util.h"
-#include "libbundle/util/progress.h"
 #include "libbundle/util/string_util.h"
-#include "libbundle/util/timer.h"
 
 namespace bundle {
 namespace {
@@ -109,222 +104,60 @@ Status LoadOptions(const TrackArgs& args, TrackerOptions* options) {
   return ValidateOptions(*options);
 }
 
-// The --method a set of options amounts to.
-std::string MethodName(const TrackerOptions& options) {
-  if (options.mode == TrackingMode::kFrameToFrame) return "icp";
-  return options.icp.color_weight > 0 ? "rgbd" : "icp-model";
-}
+// The bad and lost frames of a run on stderr (unless --quiet).
+class TrackMessages : public TrackingObserver {
+ public:
+  explicit TrackMessages(bool quiet) : quiet_(quiet) {}
+  void OnBadFrame(int index, const std::string& why) override {
+    if (!quiet_) {
+      std::cerr << "bundlekit track: " << InvalidFrameLine(index, why) << "\n";
+    }
+  }
+  void OnLostFrame(const std::string& message) override {
+    if (!quiet_) std::cerr << "bundlekit track: " << message << "\n";
+  }
+
+ private:
+  const bool quiet_;
+};
 
 Status RunTrack(const TrackArgs& args) {
-  Timer total;
-  TrackerOptions options;
-  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options));
-  StatusOr<std::unique_ptr<SequenceReader>> opened =
+  TrackingRunOptions options;
+  BUNDLE_RETURN_IF_ERROR(LoadOptions(args, &options.tracker));
+  options.max_frames = args.max_frames;
+  options.num_threads = args.threads;
+  options.strict = args.strict;
+  options.show_progress = !args.quiet;
+  StatusOr<std::unique_ptr<SequenceReader>> reader =
       OpenSequence(args.sequence, args.sequence_options);
-  if (!opened.ok()) return opened.status();
-  const SequenceReader& reader = **opened;
-  const int num_frames = args.max_frames > 0
-                             ? std::min(args.max_frames, reader.NumFrames())
-                             : reader.NumFrames();
-  if (num_frames == 0) {
-    return DataError("sequence '" + args.sequence + "' has no frames");
-  }
-  const CameraIntrinsics& camera = reader.info().camera;
-  const int halving =
-      1 << (options.downsample_levels + options.icp.num_levels - 1);
-  if (camera.width % halving != 0 || camera.height % halving != 0) {
-    return InvalidArgument("image size " + std::to_string(camera.width) + "x" +
-                           std::to_string(camera.height) +
-                           " does not halve into " +
-                           "tracking.downsample_levels = " +
-                           std::to_string(options.downsample_levels) +
-                           " + tracking.icp.num_levels = " +
-                           std::to_string(options.icp.num_levels) + " levels");
-  }
+  if (!reader.ok()) return reader.status();
+  const NewFolders new_folders({args.out});
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
-
-  // Undistortion and range gating only; the tracker filters its own copy.
-  FrameOptions frame_options;
-  frame_options.depth.min_depth = options.depth.min_depth;
-  frame_options.depth.max_depth = options.depth.max_depth;
-  frame_options.depth.bilateral = false;
-  frame_options.depth.erosion_radius = 0;
-  frame_options.pyramid_levels = 1;
-  // The tracker does not use the dense cache; it only has to fit the images.
-  frame_options.dense.width = std::min(frame_options.dense.width, camera.width);
-  frame_options.dense.height =
-      std::min(frame_options.dense.height, camera.height);
-  frame_options.num_threads = args.threads;
-
-  std::unique_ptr<Tracker> tracker;
-  Trajectory estimate;
-  Trajectory ground_truth;
-  nlohmann::json frames = nlohmann::json::array();
-  int num_lost = 0;
-  int num_tracked = 0;  // frames Track() saw
-  std::string stopped;  // why the run stopped early
-  double tracking_seconds = 0;
-  // Bad frames (unreadable or unusable images): skipped, reported on stderr
-  // and in report.json, an invalid line in trajectory.txt; --strict stops.
-  nlohmann::json invalid = nlohmann::json::array();
-  int next = 0;  // the first frame not handled yet
-  Progress progress("track", num_frames, !args.quiet);
-  for (int i = 0; i < num_frames; ++i) {
-    next = i + 1;
-    StatusOr<RgbdFrame> frame = reader.ReadFrame(i);
-    Status bad = frame.status();
-    std::optional<FrameImages> images;
-    if (bad.ok()) {
-      StatusOr<FrameImages> pre =
-          PreprocessFrame(frame->color, frame->depth, camera, frame_options);
-      if (pre.ok()) {
-        images = std::move(*pre);
-      } else {
-        bad = DataError("frame " + std::to_string(i) + ": " +
-                        pre.status().message());
-      }
-    }
-    if (!bad.ok()) {
-      if (bad.code() == StatusCode::kCancelled) return bad;
-      if (args.strict) {
-        return Status(bad.code(),
-                      bad.message() +
-                          " (--strict stops at the first bad frame; nothing "
-                          "was written)");
-      }
-      if (!args.quiet) {
-        std::cerr << "bundlekit track: " << InvalidFrameLine(i, bad.message())
-                  << "\n";
-      }
-      StampedPose pose;
-      pose.timestamp = reader.Frame(i).timestamp;
-      pose.valid = false;
-      estimate.push_back(pose);
-      ++num_lost;
-      invalid.push_back({{"frame", i}, {"reason", bad.message()}});
-      frames.push_back({{"index", i},
-                        {"timestamp", pose.timestamp},
-                        {"valid", false},
-                        {"message", bad.message()}});
-      progress.Advance();
-      continue;
-    }
-    if (tracker == nullptr) {
-      tracker = std::make_unique<Tracker>(options, images->camera);
-    }
-    StatusOr<TrackedFrame> tracked =
-        tracker->Track(images->depth, images->color);
-    if (!tracked.ok()) {
-      return DataError("frame " + std::to_string(i) + ": " +
-                       tracked.status().message());
-    }
-    tracking_seconds += tracked->seconds;
-    ++num_tracked;
-    StampedPose pose;
-    pose.timestamp = frame->info.timestamp;
-    pose.valid = tracked->valid;
-    pose.world_from_cam =
-        tracked->valid ? tracked->world_from_cam : Pose3d::Identity();
-    estimate.push_back(pose);
-    if (frame->info.world_from_cam_gt) {
-      ground_truth.push_back(
-          {frame->info.timestamp, *frame->info.world_from_cam_gt, true});
-    }
-    if (!tracked->valid) {
-      ++num_lost;
-      if (!args.quiet)
-        std::cerr << "bundlekit track: " << tracked->message << "\n";
-    }
-    nlohmann::json f;
-    f["index"] = i;
-    f["timestamp"] = frame->info.timestamp;
-    f["valid"] = tracked->valid;
-    f["iterations"] = tracked->icp.total_iterations;
-    f["inliers"] = tracked->icp.num_inliers;
-    f["rms_m"] = tracked->icp.final_rms;
-    f["termination"] = tracked->first
-                           ? "first_frame"
-                           : IcpTerminationName(tracked->icp.termination);
-    f["seconds"] = tracked->seconds;
-    f["icp_seconds"] = tracked->icp_seconds;
-    f["raycast_seconds"] = tracked->raycast_seconds;
-    f["integrate_seconds"] = tracked->integrate_seconds;
-    if (!tracked->message.empty()) f["message"] = tracked->message;
-    frames.push_back(f);
-    progress.Advance();
-    if (tracked->stop) {
-      stopped = tracked->message;
-      break;
-    }
+  TrackMessages messages(args.quiet);
+  StatusOr<TrackingResult> result =
+      TrackingController(options).Run(**reader, args.sequence, &messages);
+  if (!result.ok()) {
+    new_folders.Remove();
+    return result.status();
   }
-  progress.Finish();
-  if (num_tracked == 0) {
-    return DataError(
-        "no frame could be tracked (" + std::to_string(num_frames) +
-        " bad frames; frame 0: " + invalid[0]["reason"].get<std::string>() +
-        "); nothing was written");
+  const std::string trajectory = JoinPath(args.out, "trajectory.txt");
+  BUNDLE_RETURN_IF_ERROR(WriteTumTrajectory(trajectory, result->estimate));
+  if (result->ate && !args.quiet) {
+    std::cout << "ATE RMSE " << result->ate->translation.rmse * 100.0
+              << " cm over " << result->ate->translation.count << " frames\n";
   }
-  // The frames after a stop: invalid lines, so the file has one per frame.
-  for (int i = next; i < num_frames; ++i) {
-    StampedPose pose;
-    pose.timestamp = reader.Frame(i).timestamp;
-    pose.valid = false;
-    estimate.push_back(pose);
-    ++num_lost;
-  }
-  BUNDLE_RETURN_IF_ERROR(
-      WriteTumTrajectory(JoinPath(args.out, "trajectory.txt"), estimate));
-
-  nlohmann::json report;
-  report["sequence"] = args.sequence;
-  report["format"] = reader.info().format;
-  report["camera"] = camera.name;
-  report["method"] = MethodName(options);
-  report["mode"] = TrackingModeName(options.mode);
-  report["metric"] = IcpMetricName(options.icp.metric);
-  report["color_weight"] = options.icp.color_weight;
-  report["sampling"] = IcpSamplingName(options.icp.sampling);
-  report["association"] = IcpAssociationName(options.icp.association);
-  report["tracking_size"] = {camera.width >> options.downsample_levels,
-                             camera.height >> options.downsample_levels};
-  report["frames"] = num_frames;
-  report["tracked_frames"] = num_tracked;
-  report["lost_frames"] = num_lost;
-  if (!stopped.empty()) report["stopped"] = stopped;
-  report["ms_per_frame"] = 1000.0 * tracking_seconds / num_tracked;
-  report["per_frame"] = frames;
-  report["invalid"] = invalid;
-  if (!ground_truth.empty()) {
-    StatusOr<AteResult> ate = ComputeAte(ground_truth, estimate);
-    if (ate.ok()) {
-      report["ate"] = {{"rmse", ate->translation.rmse},
-                       {"mean", ate->translation.mean},
-                       {"median", ate->translation.median},
-                       {"max", ate->translation.max},
-                       {"count", ate->translation.count}};
-      if (!args.quiet) {
-        std::cout << "ATE RMSE " << ate->translation.rmse * 100.0 << " cm over "
-                  << ate->translation.count << " frames\n";
-      }
-    } else {
-      report["ate_error"] = ate.status().message();
-    }
-  }
-  report["total_seconds"] = total.ElapsedSeconds();
-  const std::string text = report.dump(2) + "\n";
-  BUNDLE_RETURN_IF_ERROR(
-      WriteFileAtomically(JoinPath(args.out, "report.json"), text));
+  BUNDLE_RETURN_IF_ERROR(WriteFileAtomically(JoinPath(args.out, "report.json"),
+                                             result->ToJson().dump(2) + "\n"));
   if (!args.quiet) {
-    std::cout << "tracked " << num_frames - num_lost << "/" << num_frames
-              << " frames, " << 1000.0 * tracking_seconds / num_tracked
-              << " ms per frame; wrote " << JoinPath(args.out, "trajectory.txt")
-              << "\n";
+    std::cout << "tracked " << result->num_frames - result->num_lost << "/"
+              << result->num_frames << " frames, " << result->MsPerFrame()
+              << " ms per frame; wrote " << trajectory << "\n";
   }
-  if (!stopped.empty()) {
-    return DataError(
-        "stopped at " + stopped + "; frames " + std::to_string(next) + ".." +
-        std::to_string(num_frames - 1) + " written as invalid to " +
-        JoinPath(args.out, "trajectory.txt"));
+  if (!result->stopped.empty()) {
+    return DataError("stopped at " + result->stopped + "; frames " +
+                     std::to_string(result->num_handled) + ".." +
+                     std::to_string(result->num_frames - 1) +
+                     " written as invalid to " + trajectory);
   }
   return Status::Ok();
 }

@@ -139,4 +139,18 @@ Json DepthTimingJson(const DepthOffsetEstimate& e) {
   return j;
 }
 
+ChartSeries ConvergenceSeries(const std::string& name,
+                              const SolverSummary& summary, bool by_time) {
+  ChartSeries series;
+  series.name = name;
+  series.markers = !by_time || summary.per_iteration.size() <= 60;
+  for (const IterationSummary& it : summary.per_iteration) {
+    if (!it.step_accepted && it.iteration > 0) continue;
+    series.points.emplace_back(
+        by_time ? it.cumulative_time_s : static_cast<double>(it.iteration),
+        it.cost);
+  }
+  return series;
+}
+
 }  // namespace bundle

@@ -1,12 +1,13 @@
-// JSON of the summaries the stages report, as report.json and the solver
-// commands' outputs print them (nlohmann::ordered_json: keys in the order
-// written here).
+// JSON (and convergence plots) of the summaries the stages report, as
+// report.json and the solver commands' outputs print them
+// (nlohmann::ordered_json: keys in the order written here).
 #ifndef LIBBUNDLE_CONTROLLERS_REPORT_JSON_H_
 #define LIBBUNDLE_CONTROLLERS_REPORT_JSON_H_
 
 #include <nlohmann/json.hpp>
 
 #include "libbundle/bundling/bundling_summary.h"
+#include "libbundle/eval/svg_chart.h"
 #include "libbundle/eval/trajectory_eval.h"
 #include "solvers/solver_summary.h"
 
@@ -36,6 +37,13 @@ nlohmann::ordered_json LevelSummaryJson(const LevelSummary& level);
 // The depth-offset pilot's finding and what was applied (depth_offset.h),
 // milliseconds.
 nlohmann::ordered_json DepthTimingJson(const DepthOffsetEstimate& estimate);
+
+// Cost against iteration number (by_time = false) or cumulative time in
+// seconds (by_time = true), one point per accepted iteration record
+// (iteration 0 is the initial cost, at the time set-up and the first
+// evaluation took): the convergence plots of compare, solve and report.html.
+ChartSeries ConvergenceSeries(const std::string& name,
+                              const SolverSummary& summary, bool by_time);
 
 }  // namespace bundle
 

@@ -26,7 +26,7 @@ add_custom_command(
 
 bundle_add_library(NAME io
   SOURCES camera_presets.cc config.cc config_fields.cc
-    embedded_configs_lookup.cc folder_sequences.cc image_io.cc ply.cc
+    embedded_configs_lookup.cc folder_sequences.cc image_io.cc invalid_frame.cc ply.cc
     sens_io.cc sequence.cc trajectory_io.cc tum_sequence.cc ${embedded_cc}
   PUBLIC_DEPS Bundle::geometry opencv_core
   PRIVATE_DEPS opencv_imgcodecs opencv_imgproc yaml-cpp nlohmann_json::nlohmann_json ZLIB::ZLIB)

@@ -94,6 +94,13 @@ StatusOr<RgbdFrame> EditedReader::ReadFrame(int index) const {
   return frame;
 }
 
+StatusOr<RgbdFrame> FailingReader::ReadFrame(int index) const {
+  if (index == bad_) {
+    return DataError("frame " + std::to_string(index) + ": unreadable");
+  }
+  return base_->ReadFrame(index);
+}
+
 EditedReader BlankDepth(const SequenceReader* base, int first, int last) {
   return EditedReader(base, [first, last](int index, RgbdFrame* frame) {
     if (index >= first && index <= last) frame->depth.setTo(0.0f);

@@ -69,6 +69,23 @@ EditedReader BlankDepth(const SequenceReader* base, int first, int last);
 // the depth is untouched: a textureless wall).
 EditedReader BlankColor(const SequenceReader* base, int first, int last);
 
+// Serves the frames of `base` (not owned) except frame `bad`, which fails
+// to read with DataError "frame <bad>: unreadable" (a bad frame).
+class FailingReader : public SequenceReader {
+ public:
+  FailingReader(const SequenceReader* base, int bad) : base_(base), bad_(bad) {}
+  const SequenceInfo& info() const override { return base_->info(); }
+  int NumFrames() const override { return base_->NumFrames(); }
+  const FrameInfo& Frame(int index) const override {
+    return base_->Frame(index);
+  }
+  StatusOr<RgbdFrame> ReadFrame(int index) const override;
+
+ private:
+  const SequenceReader* base_;
+  const int bad_;
+};
+
 // ATE position errors (metres) of the valid frames of `result` against the
 // ground truth of `reader`; rmse = max = 1e9 (and a test failure) when the
 // ATE cannot be computed.
