@@ -180,7 +180,7 @@ Status RunCompare(const CompareArgs& args) {
   }
   StatusOr<ComparisonProblem> problem = BuildProblem(args, from_file, pipeline);
   if (!problem.ok()) return problem.status();
-  BUNDLE_RETURN_IF_ERROR(problem->problem.Validate());
+  BUNDLE_RETURN_IF_ERROR(problem->problem.CheckConsistency());
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(JoinPath(args.out, "poses")));
   for (int i = 0; i < problem->problem.NumPoses(); ++i) {
     problem->problem.SetPose(i, problem->initial[i]);

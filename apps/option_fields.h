@@ -31,8 +31,10 @@ inline bool CheckThreads(const std::string& key, const int& value,
   return ValidateNumThreads(key, value, error);
 }
 
+// threads_doc: the doc of solver.num_threads (a bundling level's differs).
 template <typename V>
-void VisitFields(SolverOptions& o, V& v) {
+void VisitFields(SolverOptions& o, V& v,
+                 const char* threads_doc = "0 = all (--threads wins)") {
   v.Enum("type", &o.type, kSolverTypeNames, "the minimiser");
   v.Enum("linear", &o.linear, kLinearSolverTypeNames,
          "linear solver of gauss_newton / levenberg_marquardt");
@@ -99,7 +101,7 @@ void VisitFields(SolverOptions& o, V& v) {
                        }},
            "loss of every residual block; problem: each block's own");
   v.Field("loss_scale", &o.loss.scale, "scale of solver.loss");
-  v.Field("num_threads", &o.num_threads, "0 = all (--threads wins)",
+  v.Field("num_threads", &o.num_threads, threads_doc,
           FieldCheck<int>(CheckThreads));
   v.Enum("ceres_minimizer", &o.ceres_minimizer, kCeresMinimizerNames,
          "Ceres backend: minimiser");
@@ -351,9 +353,15 @@ void VisitTermFields(BundleTermOptions& o, V& v) {
           "every k-th pixel of frame j (1 = all)");
 }
 
+// A bundling level's solver.num_threads: refused unless 0
+// (BundlingOptions::Validate).
+constexpr char kLevelThreadsDoc[] =
+    "must be 0: levels solve on bundling.num_threads";
+
 template <typename V>
 void VisitFields(LevelOptions& o, V& v) {
-  v.Section("solver", "SolverOptions", [&](V& s) { VisitFields(o.solver, s); });
+  v.Section("solver", "SolverOptions",
+            [&](V& s) { VisitFields(o.solver, s, kLevelThreadsDoc); });
   VisitTermFields(o.terms, v);
   v.Field("depth_weight_schedule", &o.depth_weight_schedule,
           "depth weight of GN step k (the last repeats); [] = depth_weight");
@@ -372,7 +380,8 @@ void VisitFields(LevelOptions& o, V& v) {
 template <typename V>
 void VisitFields(RefineOptions& o, V& v) {
   v.Field("enabled", &o.enabled, "run the all-frame refinement");
-  v.Section("solver", "SolverOptions", [&](V& s) { VisitFields(o.solver, s); });
+  v.Section("solver", "SolverOptions",
+            [&](V& s) { VisitFields(o.solver, s, kLevelThreadsDoc); });
   VisitTermFields(o.terms, v);
   v.Field("max_neighbor_offset", &o.max_neighbor_offset,
           "dense pairs j-1, j-2, j-4, j-8 + loops");
@@ -410,6 +419,11 @@ void VisitBundlingFields(BundlingOptions& o, V& v) {
   v.Field("global_max_candidates", &o.global_max_candidates,
           "earlier keyframes matched per keyframe, nearest by predicted "
           "pose; 0 = all");
+  v.Field("global_candidate_angle_deg", &o.global_candidate_angle_deg,
+          "degrees of view angle that rank a candidate like 1 m of distance");
+  v.Field("global_chain_link_points", &o.global_chain_link_points,
+          "virtual correspondences keeping an unmatched keyframe pair's "
+          "chain link");
   v.Field("min_frame_keypoints", &o.min_frame_keypoints,
           "fewer: the frame has no usable features");
   v.Field("min_frame_valid_depth_fraction", &o.min_frame_valid_depth_fraction,
@@ -523,9 +537,9 @@ void VisitFields(PipelineOptions& p, TrackerOptions& t, V& v) {
     s.Field("max_sdf_jump", &p.mesh.max_sdf_jump,
             "voxels; cubes whose zero crossing jumps more are not meshed "
             "(silhouette skirts; 0 = off)");
-    // Key "write" <-> PipelineOptions::write_mesh.
-    s.Field("write", &p.write_mesh, "write mesh.ply (the TSDF runs only then)");
   });
+  v.Field("write_mesh", &p.write_mesh,
+          "write mesh.ply (the TSDF runs only then; was mesh.write)");
   v.Section("tracking",
             "Dense ICP tracking, `bundlekit track` (TrackerOptions): "
             "KinectFusion (Newcombe et al. 2011) unless a comment says "

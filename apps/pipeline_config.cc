@@ -24,8 +24,27 @@ Status ReadSolverSection(const ConfigSection& section, SolverOptions* solver) {
   return ReadFields(section.config(), section.Key("solver"), solver);
 }
 
+namespace {
+
+// Keys that were renamed: using one is an error naming the new key.
+Status CheckRenamedKeys(const Config& config) {
+  const std::pair<const char*, const char*> renamed[] = {
+      {"mesh.write", "write_mesh"}};
+  for (const auto& [old_key, new_key] : renamed) {
+    if (config.Has(old_key)) {
+      return InvalidArgument(std::string(old_key) + " was renamed to " +
+                             new_key +
+                             " (the key of PipelineOptions::" + new_key + ")");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
 Status ReadWholeConfig(Config* config, PipelineOptions* pipeline,
                        TrackerOptions* tracking) {
+  BUNDLE_RETURN_IF_ERROR(CheckRenamedKeys(*config));
   TrackerOptions scratch;
   TrackerOptions* track = tracking != nullptr ? tracking : &scratch;
   ConfigFieldReader reader(config, "");

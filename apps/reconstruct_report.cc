@@ -167,7 +167,7 @@ Status WriteReconstructReport(const std::string& path,
 
   page.AddSection("Reconstruction (ray-cast from the TSDF)");
   if (views.empty()) {
-    page.AddParagraph("No views (mesh.write = false or nothing fused).");
+    page.AddParagraph("No views (write_mesh = false or nothing fused).");
   } else {
     page.AddImages(views);
   }

@@ -125,7 +125,7 @@ Status RunSolve(const SolveArgs& args) {
   if (!config.ok()) return config.status();
   StatusOr<BundleProblem> problem = ReadBundleProblem(args.problem);
   if (!problem.ok()) return problem.status();
-  BUNDLE_RETURN_IF_ERROR(problem->Validate());
+  BUNDLE_RETURN_IF_ERROR(problem->CheckConsistency());
   BUNDLE_RETURN_IF_ERROR(CreateDirectories(args.out));
 
   StatusOr<std::unique_ptr<NllsSolver>> solver = CreateSolver(config->solver);

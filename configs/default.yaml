@@ -87,6 +87,8 @@ bundling:
   chunk_overlap: 1              # frames shared by consecutive chunks
   keyframe_max_features: 1024   # merged keypoints a keyframe carries
   global_max_candidates: 12     # earlier keyframes matched per keyframe, nearest by predicted pose; 0 = all
+  global_candidate_angle_deg: 30.0  # degrees of view angle that rank a candidate like 1 m of distance
+  global_chain_link_points: 64  # virtual correspondences keeping an unmatched keyframe pair's chain link
   min_frame_keypoints: 5        # fewer: the frame has no usable features
   min_frame_valid_depth_fraction: 0.05  # of dense-cache pixels
   verify_max_error: 0.075       # chunk verification RMS limit, m
@@ -154,7 +156,7 @@ local:
     robust: irls                # robust losses in gauss_newton / levenberg_marquardt
     loss: problem               # loss of every residual block; problem: each block's own
     loss_scale: 1.0             # scale of solver.loss
-    num_threads: 0              # 0 = all (--threads wins)
+    num_threads: 0              # must be 0: levels solve on bundling.num_threads
     ceres_minimizer: lm         # Ceres backend: minimiser
     ceres_linear_solver: sparse_normal_cholesky  # Ceres backend: linear solver
   sparse_weight: 1.0            # weight of the keypoint term
@@ -218,7 +220,7 @@ global:
     robust: irls                # robust losses in gauss_newton / levenberg_marquardt
     loss: problem               # loss of every residual block; problem: each block's own
     loss_scale: 1.0             # scale of solver.loss
-    num_threads: 0              # 0 = all (--threads wins)
+    num_threads: 0              # must be 0: levels solve on bundling.num_threads
     ceres_minimizer: lm         # Ceres backend: minimiser
     ceres_linear_solver: sparse_normal_cholesky  # Ceres backend: linear solver
   sparse_weight: 1.0            # weight of the keypoint term
@@ -283,7 +285,7 @@ refine:
     robust: irls                # robust losses in gauss_newton / levenberg_marquardt
     loss: problem               # loss of every residual block; problem: each block's own
     loss_scale: 1.0             # scale of solver.loss
-    num_threads: 0              # 0 = all (--threads wins)
+    num_threads: 0              # must be 0: levels solve on bundling.num_threads
     ceres_minimizer: lm         # Ceres backend: minimiser
     ceres_linear_solver: sparse_normal_cholesky  # Ceres backend: linear solver
   sparse_weight: 0.5            # weight of the keypoint term
@@ -332,7 +334,7 @@ tsdf:
 mesh:
   min_weight: 0.5               # voxels with less weight are not meshed
   max_sdf_jump: 3.0             # voxels; cubes whose zero crossing jumps more are not meshed (silhouette skirts; 0 = off)
-  write: true                   # write mesh.ply (the TSDF runs only then)
+write_mesh: true                # write mesh.ply (the TSDF runs only then; was mesh.write)
 
 # --- Dense ICP tracking, `bundlekit track` (TrackerOptions): KinectFusion (Newcombe et al. 2011) unless a comment says otherwise; its TSDF is the tsdf: section
 tracking:

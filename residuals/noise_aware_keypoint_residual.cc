@@ -7,22 +7,19 @@
 #include <Eigen/Cholesky>
 
 #include "libbundle/util/string_util.h"
+#include "libbundle/util/validation.h"
 
 namespace bundle {
 
-bool KeypointNoiseModel::Validate(const std::string& prefix,
-                                  std::string* error) const {
+bool KeypointNoiseModel::Validate(std::string* error) const {
   const std::pair<const char*, double> fields[] = {
       {"axial_sigma_at_1m", axial_sigma_at_1m},
       {"lateral_sigma_at_1m", lateral_sigma_at_1m},
       {"min_sigma", min_sigma}};
   for (const auto& [name, value] : fields) {
     if (!(value > 0.0) || !std::isfinite(value)) {
-      if (error != nullptr) {
-        *error = prefix + "." + name + " = " + FormatDouble(value, 6) +
-                 "; must be a finite number > 0";
-      }
-      return false;
+      return Fail(error, std::string(name) + " = " + FormatDouble(value, 6) +
+                             "; must be a finite number > 0");
     }
   }
   return true;

@@ -41,9 +41,10 @@ struct KeypointNoiseModel {
   // Floor of both standard deviations, metres.
   double min_sigma = 0.0005;
 
-  // Message names the key under `prefix`, e.g.
-  // "refine.sparse_noise.min_sigma = 0; must be > 0".
-  bool Validate(const std::string& prefix, std::string* error) const;
+  // Message names the key relative to the model, e.g.
+  // "min_sigma = 0; must be a finite number > 0"; its owner names the whole
+  // key (ValidateChild, libbundle/util/validation.h).
+  bool Validate(std::string* error) const;
 };
 
 // C(p) above, in the camera frame of `point_in_cam` (metres^2).

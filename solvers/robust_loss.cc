@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "libbundle/util/string_util.h"
+#include "libbundle/util/validation.h"
 
 namespace bundle {
 
@@ -72,13 +73,10 @@ ceres::LossFunction* RobustLoss::CreateCeresLoss() const {
   return nullptr;
 }
 
-bool RobustLoss::Validate(const std::string& prefix, std::string* error) const {
+bool RobustLoss::Validate(std::string* error) const {
   if (!(scale > 0.0) || !std::isfinite(scale)) {
-    if (error != nullptr) {
-      *error = prefix + ".scale = " + FormatDouble(scale, 6) +
-               "; must be a finite number > 0";
-    }
-    return false;
+    return Fail(error, "scale = " + FormatDouble(scale, 6) +
+                           "; must be a finite number > 0");
   }
   return true;
 }

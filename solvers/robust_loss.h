@@ -41,8 +41,9 @@ struct RobustLoss {
   void Evaluate(double s, double rho[3]) const;
   // A new ceres::LossFunction with the same rho (nullptr for l2); caller owns.
   ceres::LossFunction* CreateCeresLoss() const;
-  // "<prefix>.scale = 0; must be > 0". `prefix` names the config key.
-  bool Validate(const std::string& prefix, std::string* error) const;
+  // "scale = 0; must be a finite number > 0": the key relative to the
+  // loss; its owner names the whole key (ValidateChild, validation.h).
+  bool Validate(std::string* error) const;
 };
 
 }  // namespace bundle

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "libbundle/util/string_util.h"
+#include "libbundle/util/validation.h"
 
 namespace bundle {
 
@@ -77,11 +78,6 @@ std::string SolverOptions::Name() const {
 }
 
 namespace {
-
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
 
 std::string Num(double v) { return FormatDouble(v, 6); }
 
@@ -193,7 +189,11 @@ bool SolverOptions::Validate(std::string* error) const {
                            std::to_string(lbfgs_max_line_search_steps) +
                            "; must be >= 1");
   }
-  if (override_loss && !loss.Validate("solver.loss", error)) return false;
+  std::string loss_error;
+  if (override_loss && !ValidateChild(loss.Validate(&loss_error),
+                                      "solver.loss_", loss_error, error)) {
+    return false;
+  }
   if (num_threads < 0) {
     return Fail(error, "solver.num_threads = " + std::to_string(num_threads) +
                            "; must be >= 0 (0 = all)");

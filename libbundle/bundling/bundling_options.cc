@@ -8,11 +8,6 @@
 namespace bundle {
 namespace {
 
-bool Fail(const std::string& message, std::string* error) {
-  if (error != nullptr) *error = message;
-  return false;
-}
-
 // Re-roots a child's message ("solver.x = ..." -> "local.solver.x = ...").
 bool Child(bool ok, const std::string& child_prefix,
            const std::string& new_prefix, std::string* error) {
@@ -44,24 +39,28 @@ bool ValidateSchedule(const std::vector<double>& schedule,
                       const std::string& key, std::string* error) {
   for (double w : schedule) {
     if (!(w >= 0.0) || !std::isfinite(w)) {
-      return Fail(key + " has " + FormatDouble(w, 6) +
-                      "; every entry must be >= 0 and finite",
-                  error);
+      return Fail(error, key + " has " + FormatDouble(w, 6) +
+                             "; every entry must be >= 0 and finite");
     }
   }
   return true;
 }
 
+// A level's solver and terms, keys relative to the level ("solver.x",
+// "sparse_weight").
 bool ValidateTermsAndSolver(const SolverOptions& solver,
                             const BundleTermOptions& terms,
-                            const std::string& prefix, std::string* error) {
+                            std::string* error) {
   std::string e;
-  if (!Child(solver.Validate(&e), "solver.", prefix + ".solver.", &e)) {
-    return Fail(e, error);
+  if (!solver.Validate(&e)) return Fail(error, e);
+  // The levels solve on the bundler's threads (bundling.num_threads,
+  // --threads); a level's own count would be overwritten, so it is refused.
+  if (solver.num_threads != 0) {
+    return ValidationError(error, "solver.num_threads", solver.num_threads,
+                           "must be 0: the bundling levels solve on "
+                           "bundling.num_threads threads (--threads)");
   }
-  if (!Child(terms.Validate(&e), "bundle.", prefix + ".", &e)) {
-    return Fail(e, error);
-  }
+  if (!Child(terms.Validate(&e), "bundle.", "", &e)) return Fail(error, e);
   return true;
 }
 
@@ -80,35 +79,31 @@ void SetLevelDefaults(int steps, int pcg_iterations, SolverOptions* solver,
 
 }  // namespace
 
-bool LevelOptions::Validate(const std::string& prefix,
-                            std::string* error) const {
-  return ValidateTermsAndSolver(solver, terms, prefix, error) &&
-         ValidateSchedule(depth_weight_schedule,
-                          prefix + ".depth_weight_schedule", error) &&
-         ValidateSchedule(color_weight_schedule,
-                          prefix + ".color_weight_schedule", error) &&
-         Positive(max_residual, prefix + ".max_residual", error) &&
-         AtLeast(max_outlier_rounds, 0, prefix + ".max_outlier_rounds", error);
+bool LevelOptions::Validate(std::string* error) const {
+  return ValidateTermsAndSolver(solver, terms, error) &&
+         ValidateSchedule(depth_weight_schedule, "depth_weight_schedule",
+                          error) &&
+         ValidateSchedule(color_weight_schedule, "color_weight_schedule",
+                          error) &&
+         Positive(max_residual, "max_residual", error) &&
+         AtLeast(max_outlier_rounds, 0, "max_outlier_rounds", error);
 }
 
-bool RefineOptions::Validate(const std::string& prefix,
-                             std::string* error) const {
-  if (!ValidateTermsAndSolver(solver, terms, prefix, error) ||
-      !AtLeast(max_neighbor_offset, 0, prefix + ".max_neighbor_offset",
-               error)) {
+bool RefineOptions::Validate(std::string* error) const {
+  if (!ValidateTermsAndSolver(solver, terms, error) ||
+      !AtLeast(max_neighbor_offset, 0, "max_neighbor_offset", error)) {
     return false;
   }
   if (!(max_view_angle_deg > 0.0 && max_view_angle_deg <= 180.0)) {
-    return ValidationError(error, prefix + ".max_view_angle_deg",
-                           max_view_angle_deg, "must be in (0, 180]");
+    return ValidationError(error, "max_view_angle_deg", max_view_angle_deg,
+                           "must be in (0, 180]");
   }
   for (size_t k = 0; k < dense_level_widths.size(); ++k) {
     const int width = dense_level_widths[k];
     const int previous = k == 0 ? 2 : dense_level_widths[k - 1];
     if (width <= previous) {
       return ValidationError(
-          error, prefix + ".dense_level_widths[" + std::to_string(k) + "]",
-          width,
+          error, "dense_level_widths[" + std::to_string(k) + "]", width,
           k == 0 ? "must be >= 3"
                  : "must be larger than the level before (" +
                        std::to_string(previous) + ")");
@@ -116,14 +111,14 @@ bool RefineOptions::Validate(const std::string& prefix,
   }
   for (size_t k = 0; k < dense_level_strides.size(); ++k) {
     if (dense_level_strides[k] < 1) {
-      return ValidationError(
-          error, prefix + ".dense_level_strides[" + std::to_string(k) + "]",
-          dense_level_strides[k], "must be >= 1");
+      return ValidationError(error,
+                             "dense_level_strides[" + std::to_string(k) + "]",
+                             dense_level_strides[k], "must be >= 1");
     }
   }
-  return Fraction(min_valid_fraction, prefix + ".min_valid_fraction", error) &&
-         Positive(max_pose_change, prefix + ".max_pose_change", error) &&
-         AtLeast(term_weight_passes, 1, prefix + ".term_weight_passes", error);
+  return Fraction(min_valid_fraction, "min_valid_fraction", error) &&
+         Positive(max_pose_change, "max_pose_change", error) &&
+         AtLeast(term_weight_passes, 1, "term_weight_passes", error);
 }
 
 BundlingOptions::BundlingOptions() {
@@ -172,6 +167,10 @@ bool BundlingOptions::Validate(std::string* error) const {
                 error) ||
       !AtLeast(global_max_candidates, 0, "bundling.global_max_candidates",
                error) ||
+      !Positive(global_candidate_angle_deg,
+                "bundling.global_candidate_angle_deg", error) ||
+      !AtLeast(global_chain_link_points, 3, "bundling.global_chain_link_points",
+               error) ||
       !AtLeast(icp_correspondences, 3, "bundling.icp_correspondences", error) ||
       !Positive(icp_verify_max_translation,
                 "bundling.icp_verify_max_translation", error) ||
@@ -180,8 +179,13 @@ bool BundlingOptions::Validate(std::string* error) const {
       !icp.Validate(error, "bundling.icp")) {
     return false;
   }
-  if (!local.Validate("local", error) || !global.Validate("global", error) ||
-      !refine.Validate("refine", error)) {
+  std::string level_error;
+  if (!ValidateChild(local.Validate(&level_error), "local.", level_error,
+                     error) ||
+      !ValidateChild(global.Validate(&level_error), "global.", level_error,
+                     error) ||
+      !ValidateChild(refine.Validate(&level_error), "refine.", level_error,
+                     error)) {
     return false;
   }
   const int cache_width = front_end.frames.dense.width;

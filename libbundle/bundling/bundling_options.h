@@ -45,9 +45,11 @@ struct LevelOptions {
   // colours compared as recorded.
   bool color_gain = true;
 
-  // Message names the key under `prefix`, e.g.
-  // "local.max_residual = 0; must be > 0".
-  bool Validate(const std::string& prefix, std::string* error) const;
+  // Message names the key relative to the level, e.g. "max_residual = 0;
+  // must be > 0"; BundlingOptions::Validate puts "local." etc. in front.
+  // solver.num_threads must be 0: the levels solve on
+  // BundlingOptions::num_threads threads.
+  bool Validate(std::string* error) const;
 };
 
 // The final refinement over all frames (sparse + dense between overlapping
@@ -102,7 +104,8 @@ struct RefineOptions {
   // poses the one before left (>= 1; only with estimate_term_weights).
   int term_weight_passes = 1;
 
-  bool Validate(const std::string& prefix, std::string* error) const;
+  // As LevelOptions::Validate ("refine." in front from BundlingOptions).
+  bool Validate(std::string* error) const;
 };
 
 struct BundlingOptions {
@@ -113,9 +116,16 @@ struct BundlingOptions {
   int chunk_overlap = 1;
   // Global matching: a new keyframe is matched against at most this many
   // earlier keyframes, the nearest by pose predicted from the chunk chain
-  // (camera distance in metres + view angle / 30 degrees; the previous
-  // keyframe always); 0 = all earlier keyframes (BundleFusion).
+  // (camera distance in metres + view angle / global_candidate_angle_deg;
+  // the previous keyframe always); 0 = all earlier keyframes (BundleFusion).
   int global_max_candidates = 12;
+  // Degrees of view angle that rank a candidate as far as 1 m of camera
+  // distance does (> 0).
+  double global_candidate_angle_deg = 30.0;
+  // Consecutive keyframes without an accepted match keep their chunk-chain
+  // link in the global problem as this many virtual correspondences (the
+  // later keyframe's keypoints, topped up from its dense cache; >= 3).
+  int global_chain_link_points = 64;
   // Merged keypoints a keyframe carries at most (tracks seen in more chunk
   // frames first).
   int keyframe_max_features = 1024;

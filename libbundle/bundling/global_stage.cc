@@ -17,7 +17,8 @@ namespace bundle {
 std::vector<int> GlobalCandidates(
     const std::vector<int>& matchable,
     const std::vector<std::optional<Pose3d>>& priors,
-    const std::optional<Pose3d>& prior, int previous, int max_candidates) {
+    const std::optional<Pose3d>& prior, int previous, int max_candidates,
+    double angle_deg_per_metre) {
   if (max_candidates <= 0 || !prior ||
       static_cast<int>(matchable.size()) <= max_candidates) {
     return matchable;
@@ -29,7 +30,7 @@ std::vector<int> GlobalCandidates(
       score = -1.0;
     } else if (priors[e]) {
       score = (priors[e]->translation() - prior->translation()).norm() +
-              internal::ViewAngleDeg(*priors[e], *prior) / 30.0;
+              internal::ViewAngleDeg(*priors[e], *prior) / angle_deg_per_metre;
     }
     scored.push_back({score, e});
   }
@@ -101,7 +102,8 @@ Status GlobalStage::MatchKeyframes(const std::vector<ChunkResult>& chunks,
     }
     const std::vector<int> candidates =
         matchable ? GlobalCandidates(matchable_keyframes, keyframe_prior, prior,
-                                     kf - 1, options_.global_max_candidates)
+                                     kf - 1, options_.global_max_candidates,
+                                     options_.global_candidate_angle_deg)
                   : std::vector<int>();
     const std::vector<FramePair> pair_list = PairsToEarlier(kf, candidates);
     if (matchable) matchable_keyframes.push_back(kf);
@@ -140,10 +142,11 @@ namespace {
 
 // Initial keyframe poses (step 2), with the reason for each keyframe left
 // without one in *why, and the virtual correspondences that keep a chunk
-// link not also found by global matching in *chain_sparse.
+// link not also found by global matching in *chain_sparse (link_points per
+// link).
 std::vector<std::optional<Pose3d>> InitialKeyframePoses(
     const std::vector<ChunkResult>& chunks, const std::vector<Frame>& keyframes,
-    const GlobalResult& result, std::vector<std::string>* why,
+    const GlobalResult& result, int link_points, std::vector<std::string>* why,
     std::vector<SparseCorrespondence>* chain_sparse) {
   const int num_keyframes = static_cast<int>(result.keyframe_chunk.size());
   std::vector<std::optional<Pose3d>> initial(num_keyframes);
@@ -164,7 +167,8 @@ std::vector<std::optional<Pose3d>> InitialKeyframePoses(
       initial[kf] = *initial[kf - 1] * prev_from_kf;
       if (!accepted.count({kf - 1, kf})) {
         // Keep the local link in the global problem.
-        for (const Vector3d& p : internal::LinkPoints(keyframes[kf], 64)) {
+        for (const Vector3d& p :
+             internal::LinkPoints(keyframes[kf], link_points)) {
           SparseCorrespondence s;
           s.frame_i = kf - 1;
           s.frame_j = kf;
@@ -204,7 +208,8 @@ void GlobalStage::Solve(const std::vector<ChunkResult>& chunks,
   result->keyframe_why.assign(num_keyframes, std::string());
   std::vector<SparseCorrespondence> chain_sparse;
   const std::vector<std::optional<Pose3d>> initial_poses = InitialKeyframePoses(
-      chunks, keyframes, *result, &result->keyframe_why, &chain_sparse);
+      chunks, keyframes, *result, options_.global_chain_link_points,
+      &result->keyframe_why, &chain_sparse);
   std::vector<int>& to_problem = result->keyframe_to_problem;
   to_problem.assign(num_keyframes, -1);
   std::vector<int> problem_to_kf;

@@ -30,12 +30,13 @@ namespace bundle {
 // The earlier keyframes a new keyframe is matched against: all of
 // `matchable`, or with max_candidates > 0 and a predicted pose `prior` the
 // max_candidates nearest by predicted pose (`priors`, per keyframe; camera
-// distance in metres + view angle / 30 degrees; `previous` always first,
-// keyframes without a prediction last). Ascending indices.
+// distance in metres + view angle / angle_deg_per_metre degrees; `previous`
+// always first, keyframes without a prediction last). Ascending indices.
 std::vector<int> GlobalCandidates(
     const std::vector<int>& matchable,
     const std::vector<std::optional<Pose3d>>& priors,
-    const std::optional<Pose3d>& prior, int previous, int max_candidates);
+    const std::optional<Pose3d>& prior, int previous, int max_candidates,
+    double angle_deg_per_metre);
 
 // Moves the keyframe out of every chunk with anchor >= 0, in chunk order
 // (the global stage's keyframe list; ChunkResult::keyframe is left empty).

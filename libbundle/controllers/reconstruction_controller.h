@@ -37,7 +37,7 @@ struct ReconstructionOptions {
   BundlingOptions bundling;
   TsdfOptions tsdf;
   MarchingCubesOptions mesh;
-  // Fuse and mesh (mesh.write); false: bundling and evaluation only.
+  // Fuse and mesh (write_mesh); false: bundling and evaluation only.
   bool fuse = true;
   // Threads of fusion's preprocessing (<= 0: all); the stages' own options
   // carry theirs.

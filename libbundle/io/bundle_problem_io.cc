@@ -261,7 +261,7 @@ StatusOr<BundleProblem> DeserializeBundleProblem(const std::string& bytes,
   if (!r.AtEnd()) {
     return r.Error("trailing bytes after the end marker");
   }
-  BUNDLE_RETURN_IF_ERROR(problem.Validate());
+  BUNDLE_RETURN_IF_ERROR(problem.CheckConsistency());
   return problem;
 }
 

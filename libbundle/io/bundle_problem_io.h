@@ -40,8 +40,8 @@ std::string SerializeBundleProblem(const BundleProblem& problem);
 
 // DataError naming `source`, the byte offset and the field for a short,
 // foreign (magic), newer-version or corrupt file (an unknown enum code, bad
-// sizes, no end marker or trailing bytes); then the problem's own Validate()
-// (indices, dense frame count and sizes, term options).
+// sizes, no end marker or trailing bytes); then the problem's own
+// CheckConsistency() (indices, dense frame count and sizes, term options).
 StatusOr<BundleProblem> DeserializeBundleProblem(const std::string& bytes,
                                                  const std::string& source);
 

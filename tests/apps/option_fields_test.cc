@@ -102,6 +102,23 @@ TEST(OptionFields, RangeChecksNameKeyValueAndOrigin) {
             "synth.seed = -1; must be >= 0 (r.yaml:2)");
 }
 
+// Keys map one to one to fields: write_mesh <-> PipelineOptions::write_mesh;
+// the old key mesh.write is an error naming the new one.
+TEST(OptionFields, RenamedKeysNameTheirNewKey) {
+  StatusOr<Config> config = Config::FromString("write_mesh: false\n", "r.yaml");
+  ASSERT_TRUE(config.ok());
+  PipelineOptions pipeline;
+  ASSERT_TRUE(ReadWholeConfig(&*config, &pipeline, nullptr).ok());
+  EXPECT_FALSE(pipeline.write_mesh);
+  config = Config::FromString("mesh:\n  write: false\n", "r.yaml");
+  ASSERT_TRUE(config.ok());
+  const Status status = ReadWholeConfig(&*config, &pipeline, nullptr);
+  EXPECT_EQ(status.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(status.message().find("mesh.write was renamed to write_mesh"),
+            std::string::npos)
+      << status.message();
+}
+
 TEST(OptionFields, ExplainNamesValueKindAndDoc) {
   StatusOr<std::string> text =
       ExplainKey("tsdf.voxel_size", PipelineOptions(), TrackerOptions());

@@ -92,14 +92,15 @@ TEST(NoiseAwareKeypointResidual, WhitensByTheKinectCovariance) {
   EXPECT_NEAR(std::sqrt(near(2, 2)), model.min_sigma, 1e-15);
 }
 
+// The key relative to the model; its owner puts the section in front
+// (bundling_options_test: "refine.sparse_noise.lateral_sigma_at_1m").
 TEST(KeypointNoiseModel, ValidateNamesTheKey) {
   KeypointNoiseModel model;
   std::string error;
-  EXPECT_TRUE(model.Validate("refine.sparse_noise", &error));
+  EXPECT_TRUE(model.Validate(&error));
   model.min_sigma = 0.0;
-  EXPECT_FALSE(model.Validate("refine.sparse_noise", &error));
-  EXPECT_EQ(error,
-            "refine.sparse_noise.min_sigma = 0; must be a finite number > 0");
+  EXPECT_FALSE(model.Validate(&error));
+  EXPECT_EQ(error, "min_sigma = 0; must be a finite number > 0");
 }
 
 }  // namespace

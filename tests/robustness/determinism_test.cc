@@ -25,7 +25,7 @@ TEST(Determinism, TrajectoryBytesEqualForRunsAndThreadCounts) {
     const CommandResult run = RunBundlekit(
         "reconstruct --out " + Quote(out) + " --camera " +
         Quote(dir.File("camera.yaml")) + " --frames 14 --threads " +
-        std::to_string(threads) + " --set mesh.write=false --quiet");
+        std::to_string(threads) + " --set write_mesh=false --quiet");
     ASSERT_EQ(run.exit_code, 0) << run.output;
     trajectories.push_back(ReadFile(out + "/trajectory.txt"));
     ASSERT_FALSE(trajectories.back().empty());

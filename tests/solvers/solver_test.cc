@@ -445,7 +445,8 @@ TEST(SolverOptions, ValidateAndSetNameTheKey) {
   options.override_loss = true;
   options.loss.scale = -1;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("solver.loss.scale = -1"), std::string::npos) << error;
+  // The config key of the scale (solver.loss_scale).
+  EXPECT_NE(error.find("solver.loss_scale = -1"), std::string::npos) << error;
   EXPECT_FALSE(CreateSolver(options).ok());
 
   // A combination Ceres refuses only when it solves.

@@ -10,6 +10,7 @@
 #include <glog/logging.h>
 
 #include "libbundle/util/string_util.h"
+#include "libbundle/util/validation.h"
 #include "residuals/noise_aware_keypoint_residual.h"
 #include "residuals/photometric_residual.h"
 #include "residuals/point_to_plane_residual.h"
@@ -183,11 +184,6 @@ double RobustSigma(std::vector<double>* values) {
   return 1.4826 * median;
 }
 
-bool Fail(std::string* error, const std::string& message) {
-  if (error != nullptr) *error = message;
-  return false;
-}
-
 }  // namespace
 
 bool BundleTermOptions::Validate(std::string* error) const {
@@ -202,11 +198,19 @@ bool BundleTermOptions::Validate(std::string* error) const {
                              "; must be a finite number >= 0");
     }
   }
-  if (!sparse_loss.Validate("bundle.sparse_loss", error) ||
-      !depth_loss.Validate("bundle.depth_loss", error) ||
-      !color_loss.Validate("bundle.color_loss", error) ||
-      !dense.Validate(error) ||
-      !sparse_noise.Validate("bundle.sparse_noise", error)) {
+  const std::pair<const char*, const RobustLoss*> losses[] = {
+      {"bundle.sparse_loss_", &sparse_loss},
+      {"bundle.depth_loss_", &depth_loss},
+      {"bundle.color_loss_", &color_loss}};
+  std::string child;
+  for (const auto& [prefix, loss] : losses) {
+    if (!ValidateChild(loss->Validate(&child), prefix, child, error)) {
+      return false;
+    }
+  }
+  if (!dense.Validate(error) ||
+      !ValidateChild(sparse_noise.Validate(&child), "bundle.sparse_noise.",
+                     child, error)) {
     return false;
   }
   if (dense_pixel_stride < 1) {
@@ -235,7 +239,7 @@ std::vector<Pose3d> BundleProblem::Poses() const {
   return poses;
 }
 
-Status BundleProblem::Validate() const {
+Status BundleProblem::CheckConsistency() const {
   std::string error;
   if (!terms_.Validate(&error)) return InvalidArgument(error);
   const int n = NumPoses();

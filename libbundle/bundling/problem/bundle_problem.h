@@ -157,9 +157,10 @@ class BundleProblem {
   // zero); terms with weight 0 are not evaluated. Weights do not enter.
   TermSigmas EstimateTermSigmas() const;
 
-  // Checks indices, dense frame count and sizes, term options. DataError /
-  // InvalidArgument naming the entry.
-  Status Validate() const;
+  // Checks the data: indices, dense frame count and sizes, and the term
+  // options (BundleTermOptions::Validate). DataError / InvalidArgument naming
+  // the entry. (Not a Validate(): those check options, STYLE.md.)
+  Status CheckConsistency() const;
 
   // The generic problem over this problem's pose parameters (which it points
   // into: keep this object alive and unmoved while solving). One residual

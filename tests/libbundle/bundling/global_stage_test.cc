@@ -19,14 +19,17 @@ TEST(GlobalCandidates, KeepsThePreviousAndTheNearestByPredictedPose) {
   const std::vector<int> matchable = {0, 1, 2, 3, 4};
   const std::vector<std::optional<Pose3d>> priors = {At(0), At(1), At(2),
                                                      std::nullopt, At(4)};
-  EXPECT_EQ(GlobalCandidates(matchable, priors, At(0.1), 4, 2),
+  EXPECT_EQ(GlobalCandidates(matchable, priors, At(0.1), 4, 2, 30.0),
             (std::vector<int>{0, 4}));
-  EXPECT_EQ(GlobalCandidates(matchable, priors, At(2.2), 4, 3),
+  EXPECT_EQ(GlobalCandidates(matchable, priors, At(2.2), 4, 3, 30.0),
             (std::vector<int>{1, 2, 4}));
   // No prediction, no limit or few keyframes: all of them.
-  EXPECT_EQ(GlobalCandidates(matchable, priors, std::nullopt, 4, 2), matchable);
-  EXPECT_EQ(GlobalCandidates(matchable, priors, At(0.1), 4, 0), matchable);
-  EXPECT_EQ(GlobalCandidates(matchable, priors, At(0.1), 4, 5), matchable);
+  EXPECT_EQ(GlobalCandidates(matchable, priors, std::nullopt, 4, 2, 30.0),
+            matchable);
+  EXPECT_EQ(GlobalCandidates(matchable, priors, At(0.1), 4, 0, 30.0),
+            matchable);
+  EXPECT_EQ(GlobalCandidates(matchable, priors, At(0.1), 4, 5, 30.0),
+            matchable);
 }
 
 TEST(GlobalStage, SolvesTheKeyframesOfThreeChunks) {

@@ -125,10 +125,10 @@ TEST(BundleProblem, NoiseAwareSparseCostIsWhitened) {
   ASSERT_TRUE(problem.Linearize(1, &whitened));
   // Millimetre errors become errors of about one sigma: larger costs.
   EXPECT_GT(whitened.cost, 10.0 * plain.cost);
-  const Status status = problem.Validate();
+  const Status status = problem.CheckConsistency();
   EXPECT_TRUE(status.ok()) << status.ToString();
   problem.terms().sparse_noise.min_sigma = -1.0;
-  EXPECT_FALSE(problem.Validate().ok());
+  EXPECT_FALSE(problem.CheckConsistency().ok());
 }
 
 // Known noise on each term at the true poses: the estimated sigmas recover
@@ -203,7 +203,7 @@ TEST(BundleProblem, TermSigmasRecoverInjectedDenseNoise) {
   problem.terms().depth_weight = 1.0;
   problem.terms().color_weight = 1.0;
   problem.terms().dense.photometric_signal = PhotometricSignal::kIntensity;
-  ASSERT_TRUE(problem.Validate().ok());
+  ASSERT_TRUE(problem.CheckConsistency().ok());
   const TermSigmas sigmas = problem.EstimateTermSigmas();
   std::printf("rows: depth %lld of %d noisy pixels, colour %lld\n",
               static_cast<long long>(sigmas.depth_rows), num_depth,
