@@ -126,7 +126,8 @@ Status WriteShardFolder(const std::string& folder, const std::string& sequence,
     chunks.push_back({{"index", c.summary.index},
                       {"solution", c.summary.solution},
                       {"valid_frames", c.summary.num_valid_frames}});
-    seconds += c.times.frames_s + c.times.matching_s + c.times.solve_s;
+    seconds +=
+        c.times.frames_s + c.times.matching_s + c.times.chain_solve_verify_s;
   }
   j["chunk_results"] = chunks;
   j["seconds"] = seconds;

@@ -65,7 +65,8 @@ void CollectChunks(std::vector<ChunkResult>* chunks, BundlingResult* result,
     }
     result->times.features_s += chunk.times.frames_s;
     result->times.local_matching_s += chunk.times.matching_s;
-    result->times.local_solve_s += chunk.times.solve_s;
+    result->times.local_chain_solve_verify_s +=
+        chunk.times.chain_solve_verify_s;
     result->times.depth_timing_s += chunk.times.depth_timing_s;
     result->chunks.push_back(chunk.summary);
   }

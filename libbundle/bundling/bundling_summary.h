@@ -90,9 +90,12 @@ struct FrameResult {
 struct BundlingTimes {
   double features_s = 0.0;  // reading + preprocessing + extraction
   double local_matching_s = 0.0;
-  double local_solve_s = 0.0;
+  // Everything of the chunk stage after matching: chaining, the ICP
+  // fallback, depth timing, the local solve, verification and the keyframe
+  // merge (ChunkTimes::chain_solve_verify_s summed).
+  double local_chain_solve_verify_s = 0.0;
   // Depth/colour time offset compensation of the chunk frames (part of
-  // local_solve_s).
+  // local_chain_solve_verify_s).
   double depth_timing_s = 0.0;
   double global_matching_s = 0.0;
   double global_solve_s = 0.0;

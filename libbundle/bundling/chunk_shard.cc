@@ -414,8 +414,8 @@ void Put(ByteWriter* w, const ChunkResult& c) {
   PutVector(w, c.num_keypoints,
             [](ByteWriter* w, int n) { w->Le<int32_t>(n); });
   PutVector(w, c.dense, [](ByteWriter* w, const DenseFrame& d) { Put(w, d); });
-  for (double v : {c.times.frames_s, c.times.matching_s, c.times.solve_s,
-                   c.times.depth_timing_s}) {
+  for (double v : {c.times.frames_s, c.times.matching_s,
+                   c.times.chain_solve_verify_s, c.times.depth_timing_s}) {
     w->F64(v);
   }
 }
@@ -462,8 +462,8 @@ Status Get(ByteReader* r, const std::string& what, ChunkResult* c) {
                 [](ByteReader* r, const std::string& what, DenseFrame* d) {
                   return Get(r, what, d);
                 }));
-  for (double* v : {&c->times.frames_s, &c->times.matching_s, &c->times.solve_s,
-                    &c->times.depth_timing_s}) {
+  for (double* v : {&c->times.frames_s, &c->times.matching_s,
+                    &c->times.chain_solve_verify_s, &c->times.depth_timing_s}) {
     BUNDLE_RETURN_IF_ERROR(r->F64(what + " times", v));
   }
   return ValidateChunkResult(*c, r, what);

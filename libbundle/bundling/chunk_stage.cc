@@ -95,7 +95,7 @@ class ChunkRun {
     for (int k = result_.first_owned; k < n_; ++k) {
       result_.dense.push_back(std::move(slots_[k].frame.dense));
     }
-    result_.times.solve_s = timer.ElapsedSeconds();
+    result_.times.chain_solve_verify_s = timer.ElapsedSeconds();
     return std::move(result_);
   }
 

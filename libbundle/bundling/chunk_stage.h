@@ -60,8 +60,8 @@ struct ChunkTimes {
   double matching_s = 0.0;  // step 1
   // Steps 2-6 (chaining, ICP fallback, depth timing, solve, verification,
   // keyframe merge).
-  double solve_s = 0.0;
-  double depth_timing_s = 0.0;  // step 3 (part of solve_s)
+  double chain_solve_verify_s = 0.0;
+  double depth_timing_s = 0.0;  // step 3 (part of chain_solve_verify_s)
 };
 
 // What the later stages need of one solved chunk.

@@ -65,7 +65,7 @@ Json TimesJson(const ReconstructionResult& r) {
   Json j;
   j["features_s"] = t.features_s;
   j["local_matching_s"] = t.local_matching_s;
-  j["local_solve_s"] = t.local_solve_s;
+  j["local_chain_solve_verify_s"] = t.local_chain_solve_verify_s;
   j["global_matching_s"] = t.global_matching_s;
   j["global_solve_s"] = t.global_solve_s;
   j["refine_s"] = t.refine_s;

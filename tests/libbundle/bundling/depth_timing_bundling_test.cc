@@ -50,8 +50,9 @@ TEST(DepthTimingBundling, CompensationLowersSyntheticAte) {
   std::cout << "ATE without compensation " << 1000.0 * ate_plain << " mm, with "
             << 1000.0 * ate_compensated << " mm; "
             << "compensation " << 1000.0 * compensated->times.depth_timing_s
-            << " ms of local_solve_s "
-            << 1000.0 * compensated->times.local_solve_s << " ms\n";
+            << " ms of local_chain_solve_verify_s "
+            << 1000.0 * compensated->times.local_chain_solve_verify_s
+            << " ms\n";
   EXPECT_LT(ate_compensated, 0.7 * ate_plain);
 }
 

@@ -146,6 +146,17 @@ TEST_F(ReconstructionControllerTest, ToJsonIsTheReport) {
   EXPECT_EQ(report["fusion"]["integrated_frames"], kFrames);
   EXPECT_EQ(report["fusion"]["vertices"], result_->mesh.vertices.size());
   EXPECT_EQ(report["times"]["total_s"], result_->total_s);
+  // Each time says what it times (local_chain_solve_verify_s: everything of
+  // the chunk stage after matching; it was local_solve_s).
+  std::vector<std::string> time_keys;
+  for (const auto& [key, value] : report["times"].items()) {
+    time_keys.push_back(key);
+  }
+  EXPECT_EQ(time_keys,
+            std::vector<std::string>(
+                {"features_s", "local_matching_s", "local_chain_solve_verify_s",
+                 "global_matching_s", "global_solve_s", "refine_s",
+                 "bundling_s", "tsdf_s", "mesh_s", "total_s"}));
   EXPECT_TRUE(report["refine"].contains("solves"));
 }
 
