@@ -44,3 +44,13 @@ target_compile_definitions(test_apps_option_fields_test
 bundle_add_test(SOURCE reconstruct_shards_test.cc DEPS Bundle::util
   ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
 add_dependencies(test_apps_reconstruct_shards_test bundlekit)
+# bundlekit track: usage and TUM fr1/xyz (regression), and its options and
+# report on a synthetic sequence.
+bundle_add_test(SOURCE track_command_test.cc
+  DEPS Bundle::io nlohmann_json::nlohmann_json
+  ARGS $<TARGET_FILE:bundlekit> TIMEOUT 600 LABELS regression)
+add_dependencies(test_apps_track_command_test bundlekit)
+bundle_add_test(SOURCE track_cli_test.cc
+  DEPS Bundle::synth Bundle::io bundle_testing_synth
+  nlohmann_json::nlohmann_json ARGS $<TARGET_FILE:bundlekit> TIMEOUT 300)
+add_dependencies(test_apps_track_cli_test bundlekit)

@@ -22,14 +22,7 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
-
-testing::CommandResult RunBundlekit(const std::string& arguments) {
-  return testing::RunCommand(Binary() + " " + arguments + " 2>&1");
-}
+using testing::RunBundlekit;
 
 size_t Count(const std::string& text, const std::string& what) {
   size_t count = 0;
@@ -43,7 +36,8 @@ size_t Count(const std::string& text, const std::string& what) {
 class CompareCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_FALSE(Binary().empty()) << "pass the bundlekit binary as argument";
+    ASSERT_FALSE(testing::BundlekitBinary().empty())
+        << "pass the bundlekit binary as argument";
     testing::SyntheticBundleOptions options;
     options.num_poses = 10;
     options.noise = 0.0005;
@@ -170,7 +164,7 @@ TEST_F(CompareCommandTest, InvalidConfigStopsBeforeAnyWork) {
 
 // configs/solvers/*.yaml are embedded, and each one loads and validates.
 TEST(SolverConfigs, EveryFileIsEmbeddedAndValid) {
-  ASSERT_FALSE(Binary().empty());
+  ASSERT_FALSE(testing::BundlekitBinary().empty());
   std::set<std::string> on_disk;
   for (const auto& entry : std::filesystem::directory_iterator(
            std::string(BUNDLE_SOURCE_DIR) + "/configs/solvers")) {

@@ -19,17 +19,9 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
+using testing::RunBundlekit;
 
 using RunResult = bundle::testing::CommandResult;
-
-RunResult RunBundlekit(const std::string& arguments) {
-  return bundle::testing::RunCommand(Binary() + " " + arguments +
-                                     " 2>/dev/null");
-}
 
 // GT along a helix with turning orientations; the estimate is the GT moved
 // by a random rigid transform plus noise projected so that it has zero mean
@@ -39,7 +31,8 @@ RunResult RunBundlekit(const std::string& arguments) {
 class EvalCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_FALSE(Binary().empty()) << "pass the bundlekit binary as argument";
+    ASSERT_FALSE(testing::BundlekitBinary().empty())
+        << "pass the bundlekit binary as argument";
     std::mt19937 rng(31);
     const int n = 90;
     std::vector<Vector3d> positions;
@@ -98,7 +91,8 @@ class EvalCommandTest : public ::testing::Test {
 
 TEST_F(EvalCommandTest, JsonAteEqualsTheNoiseRmse) {
   const RunResult run =
-      RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --json");
+      RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --json",
+                   testing::Stderr::kDropped);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json json = nlohmann::json::parse(run.output);
   EXPECT_EQ(json["ate"]["matched"], 90);
@@ -116,7 +110,8 @@ TEST_F(EvalCommandTest, TableWithPlotAndExplicitDelta) {
   const std::string plot = dir_.File("plot.svg");
   const RunResult run =
       RunBundlekit("eval --gt " + gt_ + " --est " + est_ +
-                   " --delta 5 --delta-unit f --plot " + plot);
+                       " --delta 5 --delta-unit f --plot " + plot,
+                   testing::Stderr::kDropped);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const size_t row = run.output.find("  translation [m] ");
   ASSERT_NE(row, std::string::npos) << run.output;
@@ -138,7 +133,8 @@ TEST_F(EvalCommandTest, ScaleFlagRecoversAScaledEstimate) {
   const std::string scaled = dir_.File("scaled.txt");
   ASSERT_TRUE(WriteTumTrajectory(scaled, *est).ok());
   const RunResult run =
-      RunBundlekit("eval --gt " + gt_ + " --est " + scaled + " --scale --json");
+      RunBundlekit("eval --gt " + gt_ + " --est " + scaled + " --scale --json",
+                   testing::Stderr::kDropped);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json json = nlohmann::json::parse(run.output);
   EXPECT_NEAR(json["ate"]["scale"].get<double>(), 1.0 / 3.0, 1e-3);
@@ -147,30 +143,40 @@ TEST_F(EvalCommandTest, ScaleFlagRecoversAScaledEstimate) {
 
 TEST_F(EvalCommandTest, ExitCodes) {
   // Bad usage: 2.
-  EXPECT_EQ(RunBundlekit("eval --gt " + gt_).exit_code, 2);
-  EXPECT_EQ(RunBundlekit("eval").exit_code, 2);
   EXPECT_EQ(
-      RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --delta-unit km")
+      RunBundlekit("eval --gt " + gt_, testing::Stderr::kDropped).exit_code, 2);
+  EXPECT_EQ(RunBundlekit("eval", testing::Stderr::kDropped).exit_code, 2);
+  EXPECT_EQ(
+      RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --delta-unit km",
+                   testing::Stderr::kDropped)
           .exit_code,
       2);
   EXPECT_EQ(
-      RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --format xyz")
+      RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --format xyz",
+                   testing::Stderr::kDropped)
           .exit_code,
       2);
-  EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --bogus")
+  EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + est_ + " --bogus",
+                         testing::Stderr::kDropped)
                 .exit_code,
             2);
   // An option naming no file is bad usage (2, issue 19); bad files: 1.
   EXPECT_EQ(
-      RunBundlekit("eval --gt " + gt_ + " --est " + dir_.File("missing.txt"))
+      RunBundlekit("eval --gt " + gt_ + " --est " + dir_.File("missing.txt"),
+                   testing::Stderr::kDropped)
           .exit_code,
       2);
   const std::string broken = dir_.File("broken.txt");
   testing::WriteTextFile(broken, "1.0 0 0 0 0 0 0 1\n2.0 0 0 x 0 0 0 1\n");
-  EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + broken).exit_code, 1);
+  EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + broken,
+                         testing::Stderr::kDropped)
+                .exit_code,
+            1);
   const std::string elsewhere = dir_.File("elsewhere.txt");
   testing::WriteTextFile(elsewhere, "1.0 0 0 0 0 0 0 1\n2.0 0 0 1 0 0 0 1\n");
-  EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + elsewhere).exit_code,
+  EXPECT_EQ(RunBundlekit("eval --gt " + gt_ + " --est " + elsewhere,
+                         testing::Stderr::kDropped)
+                .exit_code,
             1);
 }
 
@@ -185,17 +191,21 @@ TEST_F(EvalCommandTest, MeshAccuracyAndCompleteness) {
   const std::string est_mesh = dir_.File("est.ply");
   ASSERT_TRUE(WritePly(gt_mesh, square).ok());
   ASSERT_TRUE(WritePly(est_mesh, lifted, PlyFormat::kAscii).ok());
-  RunResult run = RunBundlekit("eval --mesh " + est_mesh + " --gt-mesh " +
-                               gt_mesh + " --json");
+  RunResult run = RunBundlekit(
+      "eval --mesh " + est_mesh + " --gt-mesh " + gt_mesh + " --json",
+      testing::Stderr::kDropped);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json json = nlohmann::json::parse(run.output);
   EXPECT_NEAR(json["mesh"]["accuracy"]["mean"].get<double>(), 0.01, 1e-6);
   EXPECT_EQ(json["mesh"]["completeness"], 1.0);
   EXPECT_FALSE(json.contains("ate"));
-  EXPECT_EQ(RunBundlekit("eval --mesh " + est_mesh).exit_code, 2);
+  EXPECT_EQ(RunBundlekit("eval --mesh " + est_mesh, testing::Stderr::kDropped)
+                .exit_code,
+            2);
   testing::WriteTextFile(dir_.File("bad.ply"), "ply\nformat ascii 1.0\n");
-  EXPECT_EQ(RunBundlekit("eval --mesh " + dir_.File("bad.ply") + " --gt-mesh " +
-                         gt_mesh)
+  EXPECT_EQ(RunBundlekit(
+                "eval --mesh " + dir_.File("bad.ply") + " --gt-mesh " + gt_mesh,
+                testing::Stderr::kDropped)
                 .exit_code,
             1);
 }
@@ -220,14 +230,14 @@ TEST_F(EvalCommandTest, MeshIsMappedByTheTrajectoryAlignment) {
   ASSERT_TRUE(WritePly(est_mesh, estimate).ok());
   const std::string both = "eval --gt " + gt_ + " --est " + est_ + " --mesh " +
                            est_mesh + " --gt-mesh " + gt_mesh + " --json";
-  RunResult run = RunBundlekit(both);
+  RunResult run = RunBundlekit(both, testing::Stderr::kDropped);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   nlohmann::json json = nlohmann::json::parse(run.output);
   EXPECT_TRUE(json["mesh"]["aligned_by_views"].get<bool>());
   EXPECT_NEAR(json["mesh"]["accuracy"]["mean"].get<double>(), 0.01, 2e-4);
   EXPECT_EQ(json["mesh"]["completeness"], 1.0);
 
-  run = RunBundlekit(both + " --mesh-as-is");
+  run = RunBundlekit(both + " --mesh-as-is", testing::Stderr::kDropped);
   ASSERT_EQ(run.exit_code, 0) << run.output;
   json = nlohmann::json::parse(run.output);
   EXPECT_FALSE(json["mesh"]["aligned_by_views"].get<bool>());

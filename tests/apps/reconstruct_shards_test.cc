@@ -13,14 +13,7 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
-
-testing::CommandResult RunBundlekit(const std::string& arguments) {
-  return testing::RunCommand(Binary() + " " + arguments + " 2>&1");
-}
+using testing::RunBundlekit;
 
 std::string Read(const std::string& path) {
   StatusOr<std::string> text = ReadFileToString(path);
@@ -59,11 +52,11 @@ testing::ScopedTempDir* ReconstructShardsTest::dir_ = nullptr;
 
 TEST_F(ReconstructShardsTest, PlanPrintsTheShardRanges) {
   const testing::CommandResult plan =
-      testing::RunCommand(Binary() + " plan " + Seq() + " --shards 3");
+      RunBundlekit("plan " + Seq() + " --shards 3", testing::Stderr::kDropped);
   EXPECT_EQ(plan.exit_code, 0) << plan.output;
   EXPECT_EQ(plan.output, "0:1\n1:2\n2:3\n");
-  const testing::CommandResult per = testing::RunCommand(
-      Binary() + " plan " + Seq() + " --chunks-per-shard 2");
+  const testing::CommandResult per = RunBundlekit(
+      "plan " + Seq() + " --chunks-per-shard 2", testing::Stderr::kDropped);
   EXPECT_EQ(per.output, "0:2\n2:3\n");
   EXPECT_EQ(RunBundlekit("plan " + Seq()).exit_code, 2);  // neither option
 }

@@ -21,11 +21,6 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
-
 bool HaveChromium() {
   return testing::RunCommand("command -v chromium >/dev/null 2>&1").exit_code ==
          0;
@@ -94,17 +89,17 @@ void ExpectNoConsoleErrors(const std::string& log) {
 
 TEST(ReportBrowser, CompareReportShowsConvergencePlots) {
   if (!HaveChromium()) GTEST_SKIP() << "chromium not installed";
-  ASSERT_FALSE(Binary().empty());
+  ASSERT_FALSE(testing::BundlekitBinary().empty());
   testing::ScopedTempDir dir;
   testing::SyntheticBundleOptions options;
   options.num_poses = 10;
   ASSERT_TRUE(WriteBundleProblem(dir.File("p.bin"),
                                  testing::MakeSyntheticBundle(options).problem)
                   .ok());
-  const testing::CommandResult run = testing::RunCommand(
-      Binary() + " compare " + dir.File("p.bin") +
+  const testing::CommandResult run = testing::RunBundlekit(
+      "compare " + dir.File("p.bin") +
       " solvers/gn_cholmod.yaml solvers/lm_pcg.yaml solvers/lbfgs.yaml --out " +
-      dir.File("out") + " --quiet 2>&1");
+      dir.File("out") + " --quiet");
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const Rendered page =
       Render(dir.File("out/report.html"), dir.path(), 1000, 2000);
@@ -124,7 +119,7 @@ TEST(ReportBrowser, CompareReportShowsConvergencePlots) {
 
 TEST(ReportBrowser, EvalReportShowsTrajectoryViews) {
   if (!HaveChromium()) GTEST_SKIP() << "chromium not installed";
-  ASSERT_FALSE(Binary().empty());
+  ASSERT_FALSE(testing::BundlekitBinary().empty());
   testing::ScopedTempDir dir;
   Trajectory gt, est;
   for (int k = 0; k < 60; ++k) {
@@ -140,9 +135,9 @@ TEST(ReportBrowser, EvalReportShowsTrajectoryViews) {
   }
   ASSERT_TRUE(WriteTumTrajectory(dir.File("gt.txt"), gt).ok());
   ASSERT_TRUE(WriteTumTrajectory(dir.File("est.txt"), est).ok());
-  const testing::CommandResult run = testing::RunCommand(
-      Binary() + " eval --gt " + dir.File("gt.txt") + " --est " +
-      dir.File("est.txt") + " --out " + dir.File("out") + " 2>&1");
+  const testing::CommandResult run =
+      testing::RunBundlekit("eval --gt " + dir.File("gt.txt") + " --est " +
+                            dir.File("est.txt") + " --out " + dir.File("out"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const Rendered page =
       Render(dir.File("out/report.html"), dir.path(), 1000, 1600);

@@ -15,19 +15,13 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
-
-testing::CommandResult RunBundlekit(const std::string& arguments) {
-  return testing::RunCommand(Binary() + " " + arguments + " 2>&1");
-}
+using testing::RunBundlekit;
 
 class SolveCommandTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    ASSERT_FALSE(Binary().empty()) << "pass the bundlekit binary as argument";
+    ASSERT_FALSE(testing::BundlekitBinary().empty())
+        << "pass the bundlekit binary as argument";
     testing::SyntheticBundleOptions options;
     options.num_poses = 12;
     options.noise = 0.0005;

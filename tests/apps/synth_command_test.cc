@@ -13,14 +13,9 @@
 
 namespace {
 
-std::string g_bundlekit;  // path of the binary, from argv[1]
+using bundle::testing::RunBundlekit;
 
 using RunResult = bundle::testing::CommandResult;
-
-RunResult RunBundlekit(const std::string& arguments) {
-  return bundle::testing::RunCommand("'" + g_bundlekit + "' " + arguments +
-                                     " 2>&1");
-}
 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;
@@ -135,6 +130,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s PATH_TO_BUNDLEKIT\n", argv[0]);
     return 2;
   }
-  g_bundlekit = argv[1];
   return RUN_ALL_TESTS();
 }

@@ -13,8 +13,8 @@
 #include <nlohmann/json.hpp>
 
 #include "libbundle/io/bundle_problem_io.h"
-#include "libbundle/io/config.h"
 #include "libbundle/util/file_util.h"
+#include "tests/regression/bounds.h"
 #include "tests/testing/synthetic_bundle.h"
 #include "tests/testing/testing.h"
 
@@ -25,23 +25,7 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
-
-double Bound(const std::string& key) {
-  StatusOr<Config> config = Config::FromFile(std::string(BUNDLE_SOURCE_DIR) +
-                                             "/tests/regression/bounds.yaml");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  double value = -1.0;
-  if (config.ok()) {
-    const Status s = config->Get(key, &value);
-    EXPECT_TRUE(s.ok()) << s.message();
-  }
-  EXPECT_GE(value, 0.0) << "bounds.yaml has no " << key;
-  return value;
-}
+using testing::Bound;
 
 std::string SolverConfigFiles() {
   std::vector<std::string> files;
@@ -62,7 +46,8 @@ nlohmann::json ReadJson(const std::string& path) {
 }
 
 TEST(CompareRegression, EverySolverConfigReachesTheReferenceCost) {
-  ASSERT_FALSE(Binary().empty()) << "pass the bundlekit binary as argument";
+  ASSERT_FALSE(testing::BundlekitBinary().empty())
+      << "pass the bundlekit binary as argument";
   testing::ScopedTempDir dir;
   testing::SyntheticBundleOptions options;
   options.num_poses = 16;
@@ -79,9 +64,9 @@ TEST(CompareRegression, EverySolverConfigReachesTheReferenceCost) {
   testing::SyntheticBundle bundle = testing::MakeSyntheticBundle(options);
   bundle.problem.terms().dense_pixel_stride = 3;
   ASSERT_TRUE(WriteBundleProblem(dir.File("problem.bin"), bundle.problem).ok());
-  const testing::CommandResult run = testing::RunCommand(
-      Binary() + " compare " + dir.File("problem.bin") + SolverConfigFiles() +
-      " --out " + dir.File("out") + " 2>&1");
+  const testing::CommandResult run =
+      testing::RunBundlekit("compare " + dir.File("problem.bin") +
+                            SolverConfigFiles() + " --out " + dir.File("out"));
   std::cout << run.output;
   ASSERT_EQ(run.exit_code, 0);
   const nlohmann::json json = ReadJson(dir.File("out/compare.json"));
@@ -101,13 +86,12 @@ TEST(CompareRegression, EverySolverConfigReachesTheReferenceCost) {
 }
 
 TEST(CompareRegression, SyntheticSequenceKeyframesAgainstGroundTruth) {
-  ASSERT_FALSE(Binary().empty());
+  ASSERT_FALSE(testing::BundlekitBinary().empty());
   testing::ScopedTempDir dir;
-  const testing::CommandResult run = testing::RunCommand(
-      Binary() +
-      " compare synthetic solvers/gn_pcg.yaml solvers/gn_cholmod.yaml "
+  const testing::CommandResult run = testing::RunBundlekit(
+      "compare synthetic solvers/gn_pcg.yaml solvers/gn_cholmod.yaml "
       "--frames 44 --quiet --out " +
-      dir.File("out") + " 2>&1");
+      dir.File("out"));
   ASSERT_EQ(run.exit_code, 0) << run.output;
   const nlohmann::json json = ReadJson(dir.File("out/compare.json"));
   EXPECT_EQ(json["input_kind"], "sequence");

@@ -16,8 +16,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "libbundle/io/config.h"
 #include "libbundle/util/file_util.h"
+#include "tests/regression/bounds.h"
 #include "tests/testing/testing.h"
 
 #ifndef BUNDLE_SOURCE_DIR
@@ -27,23 +27,7 @@
 namespace bundle {
 namespace {
 
-std::string Binary() {
-  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
-  return argv.size() > 1 ? argv[1] : "";
-}
-
-double Bound(const std::string& key) {
-  StatusOr<Config> config = Config::FromFile(std::string(BUNDLE_SOURCE_DIR) +
-                                             "/tests/regression/bounds.yaml");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  double value = -1.0;
-  if (config.ok()) {
-    const Status s = config->Get(key, &value);
-    EXPECT_TRUE(s.ok()) << s.message();
-  }
-  EXPECT_GE(value, 0.0) << "bounds.yaml has no " << key;
-  return value;
-}
+using testing::Bound;
 
 // Every shipped config but newton: its Hessian by central differences of
 // the gradient costs 2n gradients per iteration (168 on this problem), about
@@ -67,11 +51,11 @@ std::string SolverConfigFiles() {
 TEST(CompareTumRegression, EveryConfigWithinToleranceOrFlagged) {
   const std::string path = testing::SharedDataPath("tum_fr1_xyz_300");
   if (path.empty()) GTEST_SKIP() << "tum_fr1_xyz_300 not in shared data";
-  ASSERT_FALSE(Binary().empty()) << "pass the bundlekit binary as argument";
+  ASSERT_FALSE(testing::BundlekitBinary().empty())
+      << "pass the bundlekit binary as argument";
   testing::ScopedTempDir dir;
-  const testing::CommandResult run =
-      testing::RunCommand(Binary() + " compare " + path + SolverConfigFiles() +
-                          " --out " + dir.File("out") + " 2>&1");
+  const testing::CommandResult run = testing::RunBundlekit(
+      "compare " + path + SolverConfigFiles() + " --out " + dir.File("out"));
   std::cout << run.output;
   ASSERT_EQ(run.exit_code, 0);
   StatusOr<std::string> text = ReadFileToString(dir.File("out/compare.json"));

@@ -12,33 +12,18 @@
 #include "libbundle/bundling/reconstruction.h"
 #include "libbundle/eval/mesh_eval.h"
 #include "libbundle/eval/trajectory_eval.h"
-#include "libbundle/io/config.h"
 #include "libbundle/io/sequence.h"
 #include "libbundle/synth/synthetic_sequence.h"
 #include "libbundle/tsdf/marching_cubes.h"
 #include "libbundle/util/timer.h"
+#include "tests/regression/bounds.h"
 #include "tests/testing/bundling.h"
 #include "tests/testing/testing.h"
-
-#ifndef BUNDLE_SOURCE_DIR
-#error "BUNDLE_SOURCE_DIR must point at the repository"
-#endif
 
 namespace bundle {
 namespace {
 
-double Bound(const std::string& key) {
-  StatusOr<Config> config = Config::FromFile(std::string(BUNDLE_SOURCE_DIR) +
-                                             "/tests/regression/bounds.yaml");
-  EXPECT_TRUE(config.ok()) << config.status().message();
-  double value = -1.0;
-  if (config.ok()) {
-    const Status s = config->Get(key, &value);
-    EXPECT_TRUE(s.ok()) << s.message();
-  }
-  EXPECT_GE(value, 0.0) << "bounds.yaml has no " << key;
-  return value;
-}
+using testing::Bound;
 
 void Check(const std::string& what, double measured, const std::string& key) {
   const double bound = Bound(key);

@@ -45,6 +45,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s PATH_TO_BUNDLEKIT\n", argv[0]);
     return 2;
   }
-  bundle::testing::SetBundlekitPath(argv[1]);
   return RUN_ALL_TESTS();
 }

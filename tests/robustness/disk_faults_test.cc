@@ -126,12 +126,13 @@ TEST_F(DiskFull, EvalAndSynth) {
 // Runs bundlekit with `arguments`, SIGKILLs it after `seconds` unless it
 // ended before; true if it was killed.
 bool RunAndKill(const std::vector<std::string>& arguments, double seconds) {
+  const std::string binary = BundlekitBinary();  // before fork
   const pid_t pid = ::fork();
   if (pid == 0) {
     std::freopen("/dev/null", "w", stdout);
     std::freopen("/dev/null", "w", stderr);
     std::vector<char*> argv;
-    argv.push_back(const_cast<char*>(BundlekitPath().c_str()));
+    argv.push_back(const_cast<char*>(binary.c_str()));
     for (const std::string& a : arguments) {
       argv.push_back(const_cast<char*>(a.c_str()));
     }
@@ -212,7 +213,7 @@ TEST(KilledMidWrite, FinalFilesAreCompleteAndTheNextRunSucceeds) {
   std::printf("%d of 20 runs killed (a whole run: %.2f s)\n", killed, run_s);
   EXPECT_GT(killed, 0);
   const CommandResult next = RunCommand(
-      Quote(BundlekitPath()) + " reconstruct " + Quote(sequence) +
+      Quote(BundlekitBinary()) + " reconstruct " + Quote(sequence) +
       " --camera " + Quote(sequence + "/camera.yaml") + " --out " + Quote(out) +
       " --set frames.dense.width=16 --set frames.dense.height=12 --quiet" +
       " 2>&1");
@@ -230,6 +231,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s PATH_TO_BUNDLEKIT\n", argv[0]);
     return 2;
   }
-  bundle::testing::SetBundlekitPath(argv[1]);
   return RUN_ALL_TESTS();
 }

@@ -250,8 +250,9 @@ TEST_F(HostileInput, TumFolderWithoutDepthListIsNotRedwood) {
 
 TEST_F(HostileInput, InfoOnMissingImagesSaysWhyOnStderr) {
   std::filesystem::remove_all(Seq("rgb"));
-  const CommandResult stderr_only = RunCommand(
-      Quote(BundlekitPath()) + " info " + SequenceArgs() + " 2>&1 >/dev/null");
+  const CommandResult stderr_only =
+      RunCommand(Quote(BundlekitBinary()) + " info " + SequenceArgs() +
+                 " 2>&1 >/dev/null");
   EXPECT_EQ(stderr_only.exit_code, 1) << stderr_only.output;
   EXPECT_TRUE(Contains(stderr_only.output, "bundlekit info:"))
       << stderr_only.output;
@@ -269,7 +270,7 @@ TEST_F(HostileInput, HelpAndNoArgumentsListTheCommands) {
     EXPECT_TRUE(Contains(help.output, command)) << help.output;
   }
   const CommandResult none =
-      RunCommand(Quote(BundlekitPath()) + " 2>&1 >/dev/null");  // stderr only
+      RunCommand(Quote(BundlekitBinary()) + " 2>&1 >/dev/null");  // stderr only
   EXPECT_EQ(none.exit_code, 2) << none.output;
   for (const char* command :
        {"reconstruct", "track", "match", "eval", "info"}) {
@@ -446,6 +447,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s PATH_TO_BUNDLEKIT\n", argv[0]);
     return 2;
   }
-  bundle::testing::SetBundlekitPath(argv[1]);
   return RUN_ALL_TESTS();
 }

@@ -31,6 +31,7 @@ class Process {
   Process(const std::vector<std::string>& arguments,
           const std::string& log_path)
       : log_path_(log_path) {
+    const std::string binary = BundlekitBinary();  // before fork
     pid_ = ::fork();
     if (pid_ == 0) {
       const int fd =
@@ -38,7 +39,7 @@ class Process {
       ::dup2(fd, 1);
       ::dup2(fd, 2);
       std::vector<char*> argv;
-      argv.push_back(const_cast<char*>(BundlekitPath().c_str()));
+      argv.push_back(const_cast<char*>(binary.c_str()));
       for (const std::string& a : arguments) {
         argv.push_back(const_cast<char*>(a.c_str()));
       }
@@ -175,6 +176,5 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "usage: %s PATH_TO_BUNDLEKIT\n", argv[0]);
     return 2;
   }
-  bundle::testing::SetBundlekitPath(argv[1]);
   return RUN_ALL_TESTS();
 }

@@ -16,27 +16,13 @@ namespace bundle {
 namespace testing {
 namespace {
 
-std::string& MutableBundlekitPath() {
-  static std::string path;
-  return path;
-}
-
 // What reconstruct may write into its output folder.
 const char* const kOutputNames[] = {"trajectory.txt", "mesh.ply", "report.json",
                                     "report.html", "global_problem.bin"};
 
 }  // namespace
 
-const std::string& BundlekitPath() { return MutableBundlekitPath(); }
-void SetBundlekitPath(const std::string& path) {
-  MutableBundlekitPath() = path;
-}
-
 std::string Quote(const std::string& path) { return "'" + path + "'"; }
-
-CommandResult RunBundlekit(const std::string& arguments) {
-  return RunCommand(Quote(BundlekitPath()) + " " + arguments + " 2>&1");
-}
 
 bool Contains(const std::string& text, const std::string& part) {
   return text.find(part) != std::string::npos;

@@ -13,12 +13,8 @@
 namespace bundle {
 namespace testing {
 
-// The bundlekit binary under test (set by main from argv[1]).
-const std::string& BundlekitPath();
-void SetBundlekitPath(const std::string& path);
-
-// `bundlekit <arguments> 2>&1`.
-CommandResult RunBundlekit(const std::string& arguments);
+// The bundlekit binary under test is BundlekitBinary() (argv[1]); the tests
+// run it with RunBundlekit (tests/testing/testing.h).
 
 // Single-quotes a path for /bin/sh.
 std::string Quote(const std::string& path);

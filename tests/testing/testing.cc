@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include <glog/logging.h>
 #include <gtest/gtest.h>
@@ -62,6 +63,16 @@ CommandResult RunCommand(const std::string& command_line) {
   const int status = pclose(pipe);
   result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return result;
+}
+
+std::string BundlekitBinary() {
+  const std::vector<std::string> argv = ::testing::internal::GetArgvs();
+  return argv.size() > 1 ? argv[1] : "";
+}
+
+CommandResult RunBundlekit(const std::string& arguments, Stderr stderr_to) {
+  return RunCommand("'" + BundlekitBinary() + "' " + arguments +
+                    (stderr_to == Stderr::kJoined ? " 2>&1" : " 2>/dev/null"));
 }
 
 void WriteTextFile(const std::string& path, const std::string& text) {

@@ -38,6 +38,16 @@ struct CommandResult {
 // stderr in the command line to see it too, e.g. "... 2>&1").
 CommandResult RunCommand(const std::string& command_line);
 
+// The bundlekit binary of a command-line test: the test's first argument
+// (CMake passes ARGS $<TARGET_FILE:bundlekit>); "" when it has none.
+std::string BundlekitBinary();
+// Where RunBundlekit sends the command's stderr.
+enum class Stderr { kJoined, kDropped };
+// RunCommand of "'BundlekitBinary()' <arguments>" with stderr joined to the
+// output (2>&1) or dropped (2>/dev/null).
+CommandResult RunBundlekit(const std::string& arguments,
+                           Stderr stderr_to = Stderr::kJoined);
+
 // Writes text to a file, creating parent folders; CHECK-fails on error.
 void WriteTextFile(const std::string& path, const std::string& text);
 

@@ -27,6 +27,8 @@
 namespace bundle {
 namespace {
 
+using testing::RunBundlekit;
+
 // Just above what was measured: ATE 2.4 mm, at most 4.6 mm in the plain
 // segment (frames 18..43: 0 keypoints on 19..40), 0 frames lost.
 constexpr double kAteBound = 0.004;         // metres
@@ -75,13 +77,6 @@ std::pair<int, int> PlainSegment(const std::vector<int>& counts) {
   return best;
 }
 
-int RunBundlekit(const std::string& arguments) {
-  const std::string command =
-      std::string(BUNDLEKIT_BINARY) + " " + arguments + " 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
 TEST(Textureless, KeypointsFailOnThePlainSegmentAndIcpCarriesOn) {
   const std::unique_ptr<SyntheticSequence> sequence =
       testing::MakeSyntheticSequence(HalfPlainOptions());
@@ -104,7 +99,8 @@ TEST(Textureless, KeypointsFailOnThePlainSegmentAndIcpCarriesOn) {
   const std::string out = dir.File("out");
   ASSERT_EQ(RunBundlekit("track " + data + " --camera " + data +
                          "/camera.yaml --out " + out +
-                         " --method icp-model --voxel-size 0.02 --quiet"),
+                         " --method icp-model --voxel-size 0.02 --quiet")
+                .exit_code,
             0);
 
   std::ifstream in(out + "/report.json");

@@ -39,10 +39,9 @@ class TrackCli : public ::testing::Test {
   // dir_/name.
   static testing::CommandResult Track(const std::string& name,
                                       const std::string& arguments) {
-    return testing::RunCommand(
-        std::string(BUNDLEKIT_BINARY) + " track " + dir_->File("seq") +
-        " --camera " + dir_->File("seq/camera.yaml") + " --out " +
-        dir_->File(name) + " --quiet " + arguments + " 2>&1");
+    return testing::RunBundlekit("track " + dir_->File("seq") + " --camera " +
+                                 dir_->File("seq/camera.yaml") + " --out " +
+                                 dir_->File(name) + " --quiet " + arguments);
   }
   static nlohmann::json Report(const std::string& name) {
     std::ifstream in(dir_->File(name + "/report.json"));

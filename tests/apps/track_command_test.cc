@@ -14,27 +14,24 @@
 namespace bundle {
 namespace {
 
+using testing::RunBundlekit;
+
 // Just above what was measured (see the commit message).
 constexpr double kFr1XyzAteBound = 0.021;  // metres; measured 0.0187
-
-int RunBundlekit(const std::string& arguments) {
-  const std::string command =
-      std::string(BUNDLEKIT_BINARY) + " " + arguments + " 2>&1";
-  const int status = std::system(command.c_str());
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
 
 TEST(TrackCommand, BadUsageIsExitCode2) {
   testing::ScopedTempDir dir;
   EXPECT_EQ(RunBundlekit("track " + dir.path() + " --out " + dir.File("out") +
-                         " --method foo --quiet"),
+                         " --method foo --quiet")
+                .exit_code,
             2);
 }
 
 TEST(TrackCommand, MissingSequenceFails) {
   testing::ScopedTempDir dir;
   EXPECT_NE(RunBundlekit("track " + dir.File("none") + " --out " +
-                         dir.File("out") + " --quiet"),
+                         dir.File("out") + " --quiet")
+                .exit_code,
             0);
 }
 
@@ -45,7 +42,8 @@ TEST(TrackCommand, FrameToModelOnTumFr1Xyz) {
   const std::string out = dir.File("out");
   ASSERT_EQ(RunBundlekit("track " + data + " --out " + out +
                          " --method icp-model --max-frames 100 "
-                         "--downsample 1 --voxel-size 0.02 --quiet"),
+                         "--downsample 1 --voxel-size 0.02 --quiet")
+                .exit_code,
             0);
   const StatusOr<Trajectory> trajectory =
       ReadTumTrajectory(out + "/trajectory.txt");
