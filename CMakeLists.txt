@@ -93,7 +93,8 @@ endfunction()
 set(BUNDLE_MODULES
     libbundle/util libbundle/geometry libbundle/io libbundle/eval
     libbundle/synth libbundle/frames libbundle/features
-    libbundle/correspondences libbundle/tracking residuals solvers
+    libbundle/correspondences libbundle/registration libbundle/tracking
+    residuals solvers
     solvers/nist libbundle/bundling/problem libbundle/tsdf libbundle/bundling
     libbundle/controllers apps)
 foreach(module IN LISTS BUNDLE_MODULES)

@@ -17,8 +17,8 @@
 #include "apps/pipeline_config.h"
 #include "libbundle/correspondences/front_end.h"
 #include "libbundle/io/config_fields.h"
+#include "libbundle/registration/icp_options.h"
 #include "libbundle/synth/sensor_model.h"
-#include "libbundle/tracking/icp.h"
 #include "libbundle/tracking/tracker.h"
 #include "libbundle/util/parallel_for.h"
 #include "solvers/solver_options.h"
@@ -462,7 +462,7 @@ void VisitFields(TrackerOptions& o, V& v) {
               s.Field("step_factor", &o.raycast.step_factor,
                       "fraction of the sampled sdf per ray step");
             });
-  v.Section("icp", "IcpOptions (libbundle/tracking/icp.h)",
+  v.Section("icp", "IcpOptions (libbundle/registration/icp_options.h)",
             [&](V& s) { VisitFields(o.icp, s); });
 }
 

@@ -14,7 +14,7 @@
 #define APPS_TRACKING_CONFIG_H_
 
 #include "libbundle/io/config.h"
-#include "libbundle/tracking/icp.h"
+#include "libbundle/registration/icp_options.h"
 #include "libbundle/tracking/tracker.h"
 #include "libbundle/util/status.h"
 

@@ -357,7 +357,7 @@ tracking:
     max_depth: 5.0              # m
     min_weight: 0.1             # one observation at up to 3 m counts (1/z^2 weights)
     step_factor: 0.8            # fraction of the sampled sdf per ray step
-  icp:                          # IcpOptions (libbundle/tracking/icp.h)
+  icp:                          # IcpOptions (libbundle/registration/icp_options.h)
     num_levels: 3               # pyramid levels, coarse-to-fine
     iterations_per_level: [10, 5, 4]  # finest level first
     sampling: all               # stable: Gelfand 2003

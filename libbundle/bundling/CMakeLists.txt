@@ -8,6 +8,5 @@ bundle_add_library(NAME bundling
     bundler.cc
     reconstruction.cc
   PUBLIC_DEPS Bundle::correspondences Bundle::bundle_problem Bundle::solvers
-    Bundle::tsdf Bundle::io
-    Bundle::tracking
+    Bundle::tsdf Bundle::io Bundle::registration
   PRIVATE_DEPS Bundle::util)

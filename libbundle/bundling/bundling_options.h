@@ -14,7 +14,7 @@
 
 #include "libbundle/bundling/problem/bundle_problem.h"
 #include "libbundle/correspondences/front_end.h"
-#include "libbundle/tracking/icp.h"
+#include "libbundle/registration/icp_options.h"
 #include "solvers/solver_options.h"
 
 namespace bundle {
@@ -129,7 +129,7 @@ struct BundlingOptions {
   double verify_max_error = 0.075;          // metres
   double verify_min_valid_fraction = 0.05;  // of valid source pixels
 
-  // ICP (libbundle/tracking, projective point-to-plane) on the dense caches
+  // ICP (libbundle/registration, projective point-to-plane) on the dense caches
   // of chunk frames, where keypoints fail (a white wall, motion blur):
   // A frame with depth but fewer than min_frame_keypoints keypoints, or
   // without an accepted keypoint match to an earlier chunk frame, is aligned

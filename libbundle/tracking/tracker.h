@@ -3,7 +3,8 @@
 // 2011) on the CPU.
 //
 // Per frame: filter the depth (libbundle/frames), build its pyramid, align it
-// by ICP (icp.h) to the reference at the previous pose, then
+// by ICP (libbundle/registration/icp.h) to the reference at the previous pose,
+// then
 //   frame_to_frame  the reference is the previous frame;
 //   frame_to_model  the reference is the TSDF ray-cast at the previous pose
 //                   (depth, normals, colour), and the frame is integrated
@@ -24,7 +25,7 @@
 #include "libbundle/frames/depth_filter.h"
 #include "libbundle/geometry/camera.h"
 #include "libbundle/geometry/pose.h"
-#include "libbundle/tracking/icp.h"
+#include "libbundle/registration/icp.h"
 #include "libbundle/tsdf/raycast.h"
 #include "libbundle/tsdf/tsdf_volume.h"
 #include "libbundle/util/enum_names.h"

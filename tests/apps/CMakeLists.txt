@@ -30,7 +30,7 @@ target_sources(test_apps_front_end_config_test PRIVATE
   ${PROJECT_SOURCE_DIR}/apps/front_end_config.cc)
 # Config mapping of bundlekit track's tracking: section.
 bundle_add_test(SOURCE tracking_config_test.cc
-  DEPS Bundle::bundling Bundle::synth Bundle::io)
+  DEPS Bundle::bundling Bundle::tracking Bundle::synth Bundle::io)
 target_sources(test_apps_tracking_config_test PRIVATE
   ${PROJECT_SOURCE_DIR}/apps/tracking_config.cc)
 # The one field list (apps/option_fields.h): reading, the generated

@@ -11,7 +11,7 @@
 #include "libbundle/frames/frame.h"
 #include "libbundle/geometry/dense_frame.h"
 #include "libbundle/geometry/pose.h"
-#include "libbundle/tracking/icp.h"
+#include "libbundle/registration/icp.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {

@@ -1,5 +1,3 @@
-bundle_add_test(SOURCE icp_test.cc DEPS Bundle::tracking)
-bundle_add_test(SOURCE icp_metric_test.cc DEPS Bundle::tracking TIMEOUT 300)
 if(TARGET bundle_testing_synth)
   bundle_add_test(SOURCE tracker_test.cc
     DEPS Bundle::tracking bundle_testing_synth TIMEOUT 300)
@@ -11,7 +9,7 @@ if(TARGET bundlekit)
     BUNDLEKIT_BINARY="$<TARGET_FILE:bundlekit>")
   add_dependencies(test_tracking_track_command_test bundlekit)
 endif()
-bundle_add_benchmark(SOURCE icp_benchmark.cc DEPS Bundle::tracking)
+bundle_add_benchmark(SOURCE tracker_benchmark.cc DEPS Bundle::tracking)
 if(TARGET bundlekit AND TARGET bundle_testing_synth)
   bundle_add_test(SOURCE textureless_test.cc
     DEPS Bundle::features Bundle::synth Bundle::eval Bundle::io

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tests/libbundle/tracking/heightfield_scene.h"
+#include "tests/testing/heightfield_scene.h"
 #include "tests/testing/synthetic.h"
 
 namespace bundle {

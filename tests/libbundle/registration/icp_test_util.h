@@ -1,13 +1,13 @@
 // Shared fixtures of the ICP tests: a fixed oblique motion, rendered frame
 // pairs and pose errors.
-#ifndef TESTS_LIBBUNDLE_TRACKING_ICP_TEST_UTIL_H_
-#define TESTS_LIBBUNDLE_TRACKING_ICP_TEST_UTIL_H_
+#ifndef TESTS_LIBBUNDLE_REGISTRATION_ICP_TEST_UTIL_H_
+#define TESTS_LIBBUNDLE_REGISTRATION_ICP_TEST_UTIL_H_
 
 #include <cmath>
 #include <vector>
 
-#include "libbundle/tracking/icp.h"
-#include "tests/libbundle/tracking/heightfield_scene.h"
+#include "libbundle/registration/icp.h"
+#include "tests/testing/heightfield_scene.h"
 
 namespace bundle {
 namespace testing {
@@ -71,4 +71,4 @@ inline IcpOptions TestOptions(IcpMetric metric) {
 }  // namespace testing
 }  // namespace bundle
 
-#endif  // TESTS_LIBBUNDLE_TRACKING_ICP_TEST_UTIL_H_
+#endif  // TESTS_LIBBUNDLE_REGISTRATION_ICP_TEST_UTIL_H_

@@ -1,8 +1,9 @@
 // Analytic height-field scenes z = H(x, y) (world frame, metres) rendered
 // into exact depth and textured grey images by ray marching, for the ICP and
-// tracker tests. The cameras look along +z at the surface.
-#ifndef TESTS_LIBBUNDLE_TRACKING_HEIGHTFIELD_SCENE_H_
-#define TESTS_LIBBUNDLE_TRACKING_HEIGHTFIELD_SCENE_H_
+// tracker tests (tests/libbundle/registration, tests/libbundle/tracking).
+// The cameras look along +z at the surface.
+#ifndef TESTS_TESTING_HEIGHTFIELD_SCENE_H_
+#define TESTS_TESTING_HEIGHTFIELD_SCENE_H_
 
 #include <cmath>
 #include <functional>
@@ -152,7 +153,26 @@ inline HeightField TexturedPlane() {
   return scene;
 }
 
+// The BumpyScene from the identity and from a small oblique motion (about
+// 1.1 degrees and 1.4 cm), with colour: the frame pair of the ICP and
+// tracker benchmarks. depth[0], color[0]: identity.
+struct BenchmarkPair {
+  cv::Mat depth[2];
+  cv::Mat color[2];
+};
+inline BenchmarkPair RenderBenchmarkPair(const CameraIntrinsics& camera) {
+  const Pose3d moved(Eigen::Quaterniond(Eigen::AngleAxisd(
+                         0.02, Vector3d(0.3, -0.8, 0.5).normalized())),
+                     Vector3d(0.01, -0.005, 0.008));
+  BenchmarkPair pair;
+  RenderHeightField(BumpyScene(), camera, Pose3d(), &pair.depth[0],
+                    &pair.color[0]);
+  RenderHeightField(BumpyScene(), camera, moved, &pair.depth[1],
+                    &pair.color[1]);
+  return pair;
+}
+
 }  // namespace testing
 }  // namespace bundle
 
-#endif  // TESTS_LIBBUNDLE_TRACKING_HEIGHTFIELD_SCENE_H_
+#endif  // TESTS_TESTING_HEIGHTFIELD_SCENE_H_

@@ -3,8 +3,8 @@
 
 #include <gtest/gtest.h>
 
-#include "libbundle/tracking/icp.h"
-#include "tests/libbundle/tracking/icp_test_util.h"
+#include "libbundle/registration/icp.h"
+#include "tests/libbundle/registration/icp_test_util.h"
 
 namespace bundle {
 namespace {

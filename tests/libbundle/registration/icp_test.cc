@@ -1,16 +1,13 @@
-#include "libbundle/tracking/icp.h"
+#include "libbundle/registration/icp.h"
 
-#include <algorithm>
 #include <cmath>
 #include <iostream>
-#include <map>
 #include <string>
 #include <vector>
 
 #include <gtest/gtest.h>
-#include <Eigen/Eigenvalues>
 
-#include "tests/libbundle/tracking/icp_test_util.h"
+#include "tests/libbundle/registration/icp_test_util.h"
 
 namespace bundle {
 namespace {
@@ -126,87 +123,6 @@ TEST(Icp, FusedNormalEquationsMatchStoredPairs) {
   }
 }
 
-// Smallest / largest eigenvalue of Gelfand's constraint covariance.
-double StabilityRatio(const IcpPointCloud& cloud,
-                      const std::vector<int>& indices) {
-  const Matrix6d C = ConstraintCovariance(cloud.points, cloud.normals, indices);
-  Eigen::SelfAdjointEigenSolver<Matrix6d> solver(C);
-  return solver.eigenvalues()(0) / solver.eigenvalues()(5);
-}
-
-TEST(Icp, StableSamplingConstrainsGroovedPlane) {
-  const Pose3d truth(
-      Eigen::Quaterniond(Eigen::AngleAxisd(1.0 * kDeg, Vector3d::UnitZ())),
-      Vector3d(0.005, -0.004, 0.002));
-  const FramePair frames = Render(testing::GroovedPlane(0.01, 0.01), truth, 1);
-  const IcpPointCloud cloud = PointCloudOf(frames.source.levels[0]);
-  std::vector<Eigen::Vector2i> pixels;
-  const IcpLevel& level = frames.source.levels[0];
-  for (int v = 0; v < level.vertices.rows; ++v) {
-    for (int u = 0; u < level.vertices.cols; ++u) {
-      const cv::Vec3f& p = level.vertices.at<cv::Vec3f>(v, u);
-      const cv::Vec3f& n = level.normals.at<cv::Vec3f>(v, u);
-      if (std::isfinite(p[0]) && std::isfinite(n[0])) pixels.emplace_back(u, v);
-    }
-  }
-  ASSERT_EQ(pixels.size(), cloud.points.size());
-
-  IcpOptions options = TestOptions(IcpMetric::kPointToPlane);
-  options.num_levels = 1;
-  options.iterations_per_level = {30};
-  options.num_samples = 400;
-  options.max_normal_angle_deg = 30.0;
-  options.degenerate_eigenvalue_ratio = 1e-6;
-  std::map<IcpSampling, double> ratio, error;
-  for (IcpSampling sampling :
-       {IcpSampling::kUniform, IcpSampling::kStable, IcpSampling::kAll}) {
-    options.sampling = sampling;
-    const std::vector<int> chosen =
-        SelectSamples(cloud.points, cloud.normals, pixels, options);
-    if (sampling != IcpSampling::kAll) {
-      EXPECT_NEAR(chosen.size(), 400.0, 60.0) << IcpSamplingName(sampling);
-    }
-    ratio[sampling] = StabilityRatio(cloud, chosen);
-    Pose3d estimate = Pose3d::Identity();
-    const StatusOr<IcpSummary> summary =
-        AlignFrames(frames.source, frames.target, options, &estimate);
-    ASSERT_TRUE(summary.ok());
-    error[sampling] = TranslationError(estimate, truth);
-    std::cout << IcpSamplingName(sampling) << ": ratio " << ratio[sampling]
-              << " error " << error[sampling] * 1000 << " mm, "
-              << summary->message << "\n";
-  }
-  // Uniform samples fall on the plane: x, y and the rotation about z are
-  // (nearly) free. Stable samples pin all six.
-  EXPECT_LT(ratio[IcpSampling::kUniform], 1e-3);
-  EXPECT_GT(ratio[IcpSampling::kStable], 5 * ratio[IcpSampling::kAll]);
-  EXPECT_GT(ratio[IcpSampling::kStable], 1e-2);
-  EXPECT_LT(error[IcpSampling::kStable], 1e-3);
-  EXPECT_GT(error[IcpSampling::kUniform], 2e-3);
-}
-
-TEST(Icp, SamplingSelectsRequestedCounts) {
-  const FramePair frames = Render(testing::BumpyScene(), Pose3d(), 1, Pose3d(),
-                                  testing::TestCamera(160, 120));
-  const IcpPointCloud cloud = PointCloudOf(frames.source.levels[0]);
-  IcpOptions options;
-  options.num_samples = 1000;
-  for (IcpSampling sampling : {IcpSampling::kRandom, IcpSampling::kNormalSpace,
-                               IcpSampling::kStable, IcpSampling::kUniform}) {
-    options.sampling = sampling;
-    const std::vector<int> chosen =
-        SelectSamples(cloud.points, cloud.normals, {}, options);
-    EXPECT_EQ(chosen.size(), 1000u) << IcpSamplingName(sampling);
-    EXPECT_TRUE(std::is_sorted(chosen.begin(), chosen.end()));
-    EXPECT_EQ(std::adjacent_find(chosen.begin(), chosen.end()), chosen.end());
-    // Deterministic.
-    EXPECT_EQ(chosen, SelectSamples(cloud.points, cloud.normals, {}, options));
-  }
-  options.sampling = IcpSampling::kAll;
-  EXPECT_EQ(SelectSamples(cloud.points, cloud.normals, {}, options).size(),
-            cloud.points.size());
-}
-
 TEST(Icp, ColorTermPinsMotionOnTexturedPlane) {
   // In-plane motion of a textured plane: geometry cannot see it.
   const Pose3d truth(
@@ -232,49 +148,6 @@ TEST(Icp, ColorTermPinsMotionOnTexturedPlane) {
     EXPECT_LT(TranslationError(colored, truth), 1e-3) << summary->message;
     EXPECT_LT(RotationErrorDeg(colored, truth), 0.05) << summary->message;
   }
-}
-
-TEST(Icp, ValidateNamesTheKey) {
-  IcpOptions options;
-  std::string error;
-  EXPECT_TRUE(options.Validate(&error)) << error;
-  options.max_distance = -1;
-  EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error, "icp.max_distance = -1; must be > 0");
-  options = IcpOptions();
-  options.iterations_per_level = {10, 5};
-  EXPECT_FALSE(options.Validate(&error, "tracking.icp"));
-  EXPECT_EQ(error,
-            "tracking.icp.iterations_per_level.size() = 2; must equal "
-            "tracking.icp.num_levels = 3");
-  options = IcpOptions();
-  options.metric = IcpMetric::kPointToPoint;
-  options.color_weight = 0.01;
-  EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error,
-            "icp.color_weight = 0.01; needs icp.metric point_to_plane or "
-            "symmetric, not point_to_point");
-  options = IcpOptions();
-  options.median_rejection_factor = 0.5;
-  EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error,
-            "icp.median_rejection_factor = 0.5; must be 0 (off) or >= 1");
-}
-
-TEST(Icp, NamesRoundTrip) {
-  for (IcpMetric m : {IcpMetric::kPointToPoint, IcpMetric::kPointToPlane,
-                      IcpMetric::kPointToPlaneLm, IcpMetric::kSymmetric}) {
-    IcpMetric parsed;
-    ASSERT_TRUE(IcpMetricFromString(IcpMetricName(m), &parsed));
-    EXPECT_EQ(parsed, m);
-  }
-  IcpSampling sampling;
-  EXPECT_TRUE(IcpSamplingFromString("normal_space", &sampling));
-  EXPECT_EQ(sampling, IcpSampling::kNormalSpace);
-  EXPECT_FALSE(IcpSamplingFromString("gelfand", &sampling));
-  IcpAssociation association;
-  EXPECT_TRUE(IcpAssociationFromString("nearest_neighbor", &association));
-  EXPECT_FALSE(IcpAssociationFromString("kdtree", &association));
 }
 
 TEST(Icp, RejectionAndFailures) {
@@ -311,25 +184,6 @@ TEST(Icp, RejectionAndFailures) {
   options = TestOptions(IcpMetric::kPointToPlane);
   options.color_weight = 0.01;
   EXPECT_FALSE(AlignFrames(gray.source, gray.target, options, &estimate).ok());
-}
-
-TEST(Icp, BuildIcpFrameChecksInput) {
-  const CameraIntrinsics camera = testing::TestCamera();
-  cv::Mat depth(camera.height, camera.width, CV_32FC1, cv::Scalar(1.0f));
-  EXPECT_FALSE(
-      BuildIcpFrame(cv::Mat(10, 10, CV_32FC1), cv::Mat(), camera, 3).ok());
-  EXPECT_FALSE(BuildIcpFrame(depth, cv::Mat(10, 10, CV_8UC3), camera, 3).ok());
-  EXPECT_FALSE(BuildIcpFrame(depth, cv::Mat(), camera, 0).ok());
-  EXPECT_FALSE(BuildIcpFrame(depth, cv::Mat(), camera, 7).ok());  // 240/64
-  const StatusOr<IcpFrame> frame = BuildIcpFrame(depth, cv::Mat(), camera, 3);
-  ASSERT_TRUE(frame.ok());
-  ASSERT_EQ(frame->levels.size(), 3u);
-  EXPECT_EQ(frame->levels[2].camera.width, 80);
-  EXPECT_EQ(frame->levels[2].vertices.rows, 60);
-  EXPECT_FALSE(frame->has_intensity());
-  // Centre pixel of a plane at 1 m: vertex (≈0, ≈0, 1), normal -z.
-  const cv::Vec3f n = frame->levels[1].normals.at<cv::Vec3f>(60, 80);
-  EXPECT_NEAR(n[2], -1.0f, 1e-5);
 }
 
 }  // namespace
