@@ -4,6 +4,7 @@
 
 #include <flann/flann.hpp>
 
+#include "libbundle/registration/internal/icp_common.h"
 #include "libbundle/util/parallel_for.h"
 
 namespace bundle {

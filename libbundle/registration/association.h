@@ -21,7 +21,6 @@
 #include "libbundle/geometry/pose.h"
 #include "libbundle/registration/icp_frame.h"
 #include "libbundle/registration/icp_options.h"
-#include "libbundle/registration/internal/icp_common.h"
 #include "libbundle/registration/sampling.h"
 
 namespace bundle {
@@ -82,11 +81,9 @@ class ProjectiveTarget final : public IcpTarget {
     }
     const cv::Vec3f& vertex = level_.vertices.at<cv::Vec3f>(vi, ui);
     const cv::Vec3f& normal = level_.normals.at<cv::Vec3f>(vi, ui);
-    if (!internal::IsFinite(vertex) || !internal::IsFinite(normal)) {
-      return false;
-    }
-    *q = internal::ToVector(vertex);
-    *n_q = internal::ToVector(normal);
+    if (!IsValidMapEntry(vertex) || !IsValidMapEntry(normal)) return false;
+    *q = MapEntryToVector(vertex);
+    *n_q = MapEntryToVector(normal);
     return true;
   }
 

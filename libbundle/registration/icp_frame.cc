@@ -6,13 +6,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "libbundle/frames/depth_filter.h"
-#include "libbundle/registration/internal/icp_common.h"
 #include "libbundle/registration/internal/level_points.h"
 
 namespace bundle {
 namespace {
-
-using internal::IsFinite;
 
 // BuildIcpFrame's argument checks.
 Status CheckFrameInput(const cv::Mat& depth, const cv::Mat& color,
@@ -54,8 +51,8 @@ cv::Mat CleanNormals(const cv::Mat& normals, const cv::Mat& vertices) {
     cv::Vec3f* row = cleaned.ptr<cv::Vec3f>(v);
     const cv::Vec3f* vrow = vertices.ptr<cv::Vec3f>(v);
     for (int u = 0; u < cleaned.cols; ++u) {
-      if (!IsFinite(row[u]) || row[u].dot(row[u]) < 0.25f ||
-          !IsFinite(vrow[u])) {
+      if (!IsValidMapEntry(row[u]) || row[u].dot(row[u]) < 0.25f ||
+          !IsValidMapEntry(vrow[u])) {
         row[u] = cv::Vec3f::all(std::numeric_limits<float>::quiet_NaN());
       }
     }

@@ -4,15 +4,26 @@
 #ifndef LIBBUNDLE_REGISTRATION_ICP_FRAME_H_
 #define LIBBUNDLE_REGISTRATION_ICP_FRAME_H_
 
+#include <cmath>
 #include <vector>
 
 #include <opencv2/core/mat.hpp>
+#include <opencv2/core/matx.hpp>
 
 #include "libbundle/geometry/camera.h"
 #include "libbundle/geometry/eigen_types.h"
 #include "libbundle/util/status.h"
 
 namespace bundle {
+
+// An entry of a vertex or normal map is valid when all its components are
+// finite (NaN marks invalid).
+inline bool IsValidMapEntry(const cv::Vec3f& v) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+inline Vector3d MapEntryToVector(const cv::Vec3f& v) {
+  return Vector3d(v[0], v[1], v[2]);
+}
 
 // One pyramid level of a depth frame, in its camera's frame.
 struct IcpLevel {

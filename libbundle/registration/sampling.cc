@@ -195,10 +195,10 @@ std::vector<IcpSample> AllSamples(const IcpLevel& level, bool with_intensity) {
     const cv::Vec3f* nrow = level.normals.ptr<cv::Vec3f>(v);
     const float* irow = intensity ? level.intensity.ptr<float>(v) : nullptr;
     for (int u = 0; u < level.vertices.cols; ++u) {
-      if (!IsFinite(vrow[u]) || !IsFinite(nrow[u])) continue;
+      if (!IsValidMapEntry(vrow[u]) || !IsValidMapEntry(nrow[u])) continue;
       IcpSample s;
-      s.point = internal::ToVector(vrow[u]);
-      s.normal = internal::ToVector(nrow[u]);
+      s.point = MapEntryToVector(vrow[u]);
+      s.normal = MapEntryToVector(nrow[u]);
       if (irow != nullptr) s.intensity = irow[u];
       samples.push_back(s);
     }

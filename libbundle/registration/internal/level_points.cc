@@ -18,9 +18,9 @@ void CollectLevel(const IcpLevel& level, std::vector<Vector3d>* points,
     const cv::Vec3f* vrow = level.vertices.ptr<cv::Vec3f>(v);
     const cv::Vec3f* nrow = level.normals.ptr<cv::Vec3f>(v);
     for (int u = 0; u < level.vertices.cols; ++u) {
-      if (!IsFinite(vrow[u]) || !IsFinite(nrow[u])) continue;
-      points->push_back(ToVector(vrow[u]));
-      normals->push_back(ToVector(nrow[u]));
+      if (!IsValidMapEntry(vrow[u]) || !IsValidMapEntry(nrow[u])) continue;
+      points->push_back(MapEntryToVector(vrow[u]));
+      normals->push_back(MapEntryToVector(nrow[u]));
       if (pixels != nullptr) pixels->emplace_back(u, v);
       if (intensities != nullptr) {
         intensities->push_back(
