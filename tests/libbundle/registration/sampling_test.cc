@@ -102,5 +102,36 @@ TEST(Sampling, SamplingSelectsRequestedCounts) {
             cloud.points.size());
 }
 
+// SampleLevel / SampleCloud: the points SelectSamples picks, as samples;
+// kAll straight from the maps, with the level's intensity when asked.
+TEST(Sampling, SampleLevelAndSampleCloudFollowSelectSamples) {
+  const FramePair frames = Render(testing::BumpyScene(), Pose3d(), 1, Pose3d(),
+                                  testing::TestCamera(160, 120));
+  const IcpLevel& level = frames.source.levels[0];
+  const IcpPointCloud cloud = PointCloudOf(level);
+  IcpOptions options;
+  const std::vector<IcpSample> all = SampleLevel(level, options, true);
+  ASSERT_EQ(all.size(), cloud.points.size());
+  EXPECT_EQ(all[10].point, cloud.points[10]);
+  EXPECT_EQ(all[10].normal, cloud.normals[10]);
+  EXPECT_TRUE(std::isfinite(all[10].intensity));
+  EXPECT_TRUE(std::isnan(SampleLevel(level, options, false)[10].intensity));
+  options.sampling = IcpSampling::kRandom;
+  options.num_samples = 500;
+  const std::vector<int> chosen =
+      SelectSamples(cloud.points, cloud.normals, {}, options);
+  const std::vector<IcpSample> from_cloud = SampleCloud(cloud, options);
+  ASSERT_EQ(from_cloud.size(), chosen.size());
+  for (size_t k = 0; k < chosen.size(); ++k) {
+    EXPECT_EQ(from_cloud[k].point, cloud.points[chosen[k]]);
+  }
+  EXPECT_TRUE(std::isnan(from_cloud[0].intensity));
+  // kRandom does not use the pixel grid: the level gives the same points.
+  const std::vector<IcpSample> from_level = SampleLevel(level, options, true);
+  ASSERT_EQ(from_level.size(), chosen.size());
+  EXPECT_EQ(from_level[7].point, from_cloud[7].point);
+  EXPECT_TRUE(std::isfinite(from_level[7].intensity));
+}
+
 }  // namespace
 }  // namespace bundle
