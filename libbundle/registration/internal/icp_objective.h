@@ -53,8 +53,10 @@ class LinearObjective : public IcpObjective {
             Pose3d* increment, IcpLevelSummary* summary) final;
   const LinearObjective* AsLinear() const final { return this; }
 
-  // Adds the rows of one pair (inline: the body of the fused loop).
-  void AddRows(const IcpPair& pair, NormalEquations* eq) const {
+  // Adds the rows of one pair. Always inlined (as AddPairRows): the body of
+  // the fused loop.
+  [[gnu::always_inline]] void AddRows(const IcpPair& pair,
+                                      NormalEquations* eq) const {
     AddPairRows(pair, symmetric_, color_weight_, eq);
   }
   // Moves the summed and mirrored rows to the point the increment is

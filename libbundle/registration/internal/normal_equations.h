@@ -47,8 +47,13 @@ struct NormalEquations {
 // Adds the rows of one pair: the point-to-plane (symmetric = false) or the
 // symmetric residual and the colour residual. Symmetric rows are linearised
 // about the origin; CenterSymmetric moves them to the pairs' centroid.
-inline void AddPairRows(const IcpPair& pair, bool symmetric,
-                        double color_weight, NormalEquations* eq) {
+// Always inlined: it is the body of the fused association loop, and GCC 12
+// left it out of line there once it had external linkage (4% slower ICP,
+// icp_benchmark).
+[[gnu::always_inline]] inline void AddPairRows(const IcpPair& pair,
+                                               bool symmetric,
+                                               double color_weight,
+                                               NormalEquations* eq) {
   Vector6d J;
   double r;
   const double plane = (pair.p - pair.q).dot(pair.n_q);
