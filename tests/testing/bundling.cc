@@ -90,20 +90,23 @@ void ExpectSameBundling(const BundlingResult& a, const BundlingResult& b) {
 
 StatusOr<RgbdFrame> EditedReader::ReadFrame(int index) const {
   StatusOr<RgbdFrame> frame = base_->ReadFrame(index);
-  if (frame.ok()) edit_(index, &*frame);
+  if (!frame.ok()) return frame;
+  BUNDLE_RETURN_IF_ERROR(edit_(index, &*frame));
   return frame;
 }
 
-StatusOr<RgbdFrame> FailingReader::ReadFrame(int index) const {
-  if (index == bad_) {
-    return DataError("frame " + std::to_string(index) + ": unreadable");
-  }
-  return base_->ReadFrame(index);
+EditedReader FailingFrame(const SequenceReader* base, int bad) {
+  return EditedReader(base, [bad](int index, RgbdFrame*) {
+    return index == bad
+               ? DataError("frame " + std::to_string(index) + ": unreadable")
+               : Status::Ok();
+  });
 }
 
 EditedReader BlankDepth(const SequenceReader* base, int first, int last) {
   return EditedReader(base, [first, last](int index, RgbdFrame* frame) {
     if (index >= first && index <= last) frame->depth.setTo(0.0f);
+    return Status::Ok();
   });
 }
 
@@ -112,6 +115,7 @@ EditedReader BlankColor(const SequenceReader* base, int first, int last) {
     if (index >= first && index <= last) {
       frame->color.setTo(cv::Scalar(128, 128, 128));
     }
+    return Status::Ok();
   });
 }
 

@@ -44,11 +44,12 @@ StatusOr<BundlingResult> BundleFromShards(
 void ExpectSameBundling(const BundlingResult& a, const BundlingResult& b);
 
 // Serves the frames of `base` (not owned), each passed through `edit` after
-// reading: blank a frame's depth, paint its colour grey, and so on. Frame
-// lists, timestamps and ground truth stay those of `base`.
+// reading: blank a frame's depth, paint its colour grey, fail (an edit's
+// error is the read's), and so on. Frame lists, timestamps and ground truth
+// stay those of `base`.
 class EditedReader : public SequenceReader {
  public:
-  using Edit = std::function<void(int index, RgbdFrame* frame)>;
+  using Edit = std::function<Status(int index, RgbdFrame* frame)>;
   EditedReader(const SequenceReader* base, Edit edit)
       : base_(base), edit_(std::move(edit)) {}
   const SequenceInfo& info() const override { return base_->info(); }
@@ -69,22 +70,9 @@ EditedReader BlankDepth(const SequenceReader* base, int first, int last);
 // the depth is untouched: a textureless wall).
 EditedReader BlankColor(const SequenceReader* base, int first, int last);
 
-// Serves the frames of `base` (not owned) except frame `bad`, which fails
-// to read with DataError "frame <bad>: unreadable" (a bad frame).
-class FailingReader : public SequenceReader {
- public:
-  FailingReader(const SequenceReader* base, int bad) : base_(base), bad_(bad) {}
-  const SequenceInfo& info() const override { return base_->info(); }
-  int NumFrames() const override { return base_->NumFrames(); }
-  const FrameInfo& Frame(int index) const override {
-    return base_->Frame(index);
-  }
-  StatusOr<RgbdFrame> ReadFrame(int index) const override;
-
- private:
-  const SequenceReader* base_;
-  const int bad_;
-};
+// `base` with frame `bad` failing to read with DataError "frame <bad>:
+// unreadable" (a bad frame).
+EditedReader FailingFrame(const SequenceReader* base, int bad);
 
 // ATE position errors (metres) of the valid frames of `result` against the
 // ground truth of `reader`; rmse = max = 1e9 (and a test failure) when the

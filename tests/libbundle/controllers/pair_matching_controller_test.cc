@@ -87,7 +87,7 @@ TEST(PairMatchingController, PairJsonKeys) {
 TEST(PairMatchingController, BadFramesSkipTheirPairs) {
   const auto sequence =
       testing::MakeSyntheticSequence(testing::SyntheticTestOptions(4, 320));
-  const testing::FailingReader reader(sequence.get(), 2);
+  const testing::EditedReader reader = testing::FailingFrame(sequence.get(), 2);
   RecordingObserver observer;
   StatusOr<PairMatchingResult> result =
       PairMatchingController(QuietOptions())

@@ -81,7 +81,7 @@ TEST(TrackingController, ToJsonIsTheReport) {
 TEST(TrackingController, SkipsBadFramesOrStopsWhenStrict) {
   const auto sequence =
       testing::MakeSyntheticSequence(testing::SyntheticTestOptions(kFrames));
-  const testing::FailingReader reader(sequence.get(), 2);
+  const testing::EditedReader reader = testing::FailingFrame(sequence.get(), 2);
   RecordingObserver observer;
   StatusOr<TrackingResult> result =
       TrackingController(QuietOptions()).Run(reader, "bad", &observer);
