@@ -8,8 +8,6 @@
 
 namespace bundle {
 
-// Writes "<key> = <value>; <rule>" to *error (when non-null); returns false so
-// a Validate() can `return ValidationError(error, "x", x, "must be > 0");`.
 // Writes `message` to *error (when non-null) and returns false: the one
 // failure helper of every Validate(), `return Fail(error, "x = 1; ...");`.
 inline bool Fail(std::string* error, const std::string& message) {
@@ -26,6 +24,8 @@ inline bool ValidateChild(bool ok, const std::string& prefix,
   return ok || Fail(error, prefix + child_error);
 }
 
+// Writes "<key> = <value>; <rule>" to *error (when non-null); returns false so
+// a Validate() can `return ValidationError(error, "x", x, "must be > 0");`.
 template <typename T>
 bool ValidationError(std::string* error, const std::string& key, const T& value,
                      const std::string& rule) {
