@@ -60,56 +60,54 @@ std::string Num(double value) {
 
 }  // namespace
 
-bool FilterOptions::Validate(std::string* error,
-                             const std::string& prefix) const {
-  const std::string p = prefix + ".";
+bool FilterOptions::Validate(std::string* error) const {
   if (!(kabsch_max_residual > 0.0)) {
-    return ValidationError(error, p + "kabsch_max_residual",
-                           kabsch_max_residual, "must be > 0");
+    return ValidationError(error, "kabsch_max_residual", kabsch_max_residual,
+                           "must be > 0");
   }
   if (!(ransac_confidence > 0.0 && ransac_confidence < 1.0)) {
-    return ValidationError(error, p + "ransac_confidence", ransac_confidence,
+    return ValidationError(error, "ransac_confidence", ransac_confidence,
                            "must be in (0, 1)");
   }
   if (ransac_max_iterations < 1) {
-    return ValidationError(error, p + "ransac_max_iterations",
+    return ValidationError(error, "ransac_max_iterations",
                            ransac_max_iterations, "must be >= 1");
   }
   if (min_num_matches < 3) {
-    return ValidationError(error, p + "min_num_matches", min_num_matches,
+    return ValidationError(error, "min_num_matches", min_num_matches,
                            "must be >= 3 (a rigid fit needs 3 points)");
   }
   if (!(max_condition_ratio > 1.0)) {
-    return ValidationError(error, p + "max_condition_ratio",
-                           max_condition_ratio, "must be > 1");
+    return ValidationError(error, "max_condition_ratio", max_condition_ratio,
+                           "must be > 1");
   }
   if (!(min_surface_area >= 0.0)) {
-    return ValidationError(error, p + "min_surface_area", min_surface_area,
+    return ValidationError(error, "min_surface_area", min_surface_area,
                            "must be >= 0");
   }
   if (!(dense_max_distance > 0.0)) {
-    return ValidationError(error, p + "dense_max_distance", dense_max_distance,
+    return ValidationError(error, "dense_max_distance", dense_max_distance,
                            "must be > 0");
   }
   if (!(dense_min_normal_dot >= -1.0 && dense_min_normal_dot <= 1.0)) {
-    return ValidationError(error, p + "dense_min_normal_dot",
-                           dense_min_normal_dot, "must be in [-1, 1]");
+    return ValidationError(error, "dense_min_normal_dot", dense_min_normal_dot,
+                           "must be in [-1, 1]");
   }
   if (!(dense_max_color_diff > 0.0)) {
-    return ValidationError(error, p + "dense_max_color_diff",
-                           dense_max_color_diff, "must be > 0");
+    return ValidationError(error, "dense_max_color_diff", dense_max_color_diff,
+                           "must be > 0");
   }
   if (!(dense_max_error > 0.0)) {
-    return ValidationError(error, p + "dense_max_error", dense_max_error,
+    return ValidationError(error, "dense_max_error", dense_max_error,
                            "must be > 0");
   }
   if (!(dense_min_valid_fraction >= 0.0 && dense_min_valid_fraction <= 1.0)) {
-    return ValidationError(error, p + "dense_min_valid_fraction",
+    return ValidationError(error, "dense_min_valid_fraction",
                            dense_min_valid_fraction, "must be in [0, 1]");
   }
   if (!(dense_max_free_space_fraction >= 0.0 &&
         dense_max_free_space_fraction <= 1.0)) {
-    return ValidationError(error, p + "dense_max_free_space_fraction",
+    return ValidationError(error, "dense_max_free_space_fraction",
                            dense_max_free_space_fraction, "must be in [0, 1]");
   }
   return true;

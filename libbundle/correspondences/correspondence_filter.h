@@ -79,8 +79,9 @@ struct FilterOptions {
   // directions; 1 disables it.
   double dense_max_free_space_fraction = 0.1;
 
-  bool Validate(std::string* error,
-                const std::string& prefix = "filters") const;
+  // The message names the key relative to this struct, e.g.
+  // "kabsch_max_residual = -1; must be > 0" (filters.* in a config).
+  bool Validate(std::string* error) const;
 };
 
 // An accepted correspondence between keypoint_i of frame i and keypoint_j

@@ -4,14 +4,20 @@
 
 #include "libbundle/frames/depth_timing.h"
 #include "libbundle/util/parallel_for.h"
+#include "libbundle/util/validation.h"
 
 namespace bundle {
 
 bool FrontEndOptions::Validate(std::string* error) const {
-  return frames.Validate(error, "frames") &&
-         features.Validate(error, "features") &&
-         matching.Validate(error, "matching") &&
-         filters.Validate(error, "filters");
+  std::string child_error;
+  return ValidateChild(frames.Validate(&child_error), "frames.", child_error,
+                       error) &&
+         ValidateChild(features.Validate(&child_error), "features.",
+                       child_error, error) &&
+         ValidateChild(matching.Validate(&child_error), "matching.",
+                       child_error, error) &&
+         ValidateChild(filters.Validate(&child_error), "filters.", child_error,
+                       error);
 }
 
 std::vector<FramePair> ChunkPairs(int begin, int last) {

@@ -159,59 +159,57 @@ bool ParseFeatureType(const std::string& name, FeatureType* type) {
   return EnumFromName(kFeatureTypeNames, name, type);
 }
 
-bool FeatureOptions::Validate(std::string* error,
-                              const std::string& prefix) const {
-  const std::string p = prefix + ".";
+bool FeatureOptions::Validate(std::string* error) const {
   if (max_num_features <= 0) {
-    return ValidationError(error, p + "max_num_features", max_num_features,
+    return ValidationError(error, "max_num_features", max_num_features,
                            "must be > 0");
   }
   if (sift_octave_layers < 1) {
-    return ValidationError(error, p + "sift_octave_layers", sift_octave_layers,
+    return ValidationError(error, "sift_octave_layers", sift_octave_layers,
                            "must be >= 1");
   }
   if (!(sift_contrast_threshold > 0.0)) {
-    return ValidationError(error, p + "sift_contrast_threshold",
+    return ValidationError(error, "sift_contrast_threshold",
                            sift_contrast_threshold, "must be > 0");
   }
   if (!(sift_edge_threshold > 0.0)) {
-    return ValidationError(error, p + "sift_edge_threshold",
-                           sift_edge_threshold, "must be > 0");
+    return ValidationError(error, "sift_edge_threshold", sift_edge_threshold,
+                           "must be > 0");
   }
   if (!(sift_sigma > 0.0)) {
-    return ValidationError(error, p + "sift_sigma", sift_sigma, "must be > 0");
+    return ValidationError(error, "sift_sigma", sift_sigma, "must be > 0");
   }
   if (sift_first_octave != -1 && sift_first_octave != 0) {
-    return ValidationError(error, p + "sift_first_octave", sift_first_octave,
+    return ValidationError(error, "sift_first_octave", sift_first_octave,
                            "must be -1 (doubled image) or 0");
   }
   if (!(sift_oversample == 0.0 || sift_oversample >= 1.0) ||
       !std::isfinite(sift_oversample)) {
-    return ValidationError(error, p + "sift_oversample", sift_oversample,
+    return ValidationError(error, "sift_oversample", sift_oversample,
                            "must be 0 (describe every key) or >= 1");
   }
   if (orb_num_levels < 1) {
-    return ValidationError(error, p + "orb_num_levels", orb_num_levels,
+    return ValidationError(error, "orb_num_levels", orb_num_levels,
                            "must be >= 1");
   }
   if (!(orb_scale_factor > 1.0)) {
-    return ValidationError(error, p + "orb_scale_factor", orb_scale_factor,
+    return ValidationError(error, "orb_scale_factor", orb_scale_factor,
                            "must be > 1");
   }
   if (orb_fast_threshold < 1) {
-    return ValidationError(error, p + "orb_fast_threshold", orb_fast_threshold,
+    return ValidationError(error, "orb_fast_threshold", orb_fast_threshold,
                            "must be >= 1");
   }
   if (!(orb_oversample >= 1.0)) {
-    return ValidationError(error, p + "orb_oversample", orb_oversample,
+    return ValidationError(error, "orb_oversample", orb_oversample,
                            "must be >= 1");
   }
   if (mask_margin < 0 || mask_margin > 64) {
-    return ValidationError(error, p + "mask_margin", mask_margin,
+    return ValidationError(error, "mask_margin", mask_margin,
                            "must be in [0, 64]");
   }
   if (depth_radius < 0 || depth_radius > 8) {
-    return ValidationError(error, p + "depth_radius", depth_radius,
+    return ValidationError(error, "depth_radius", depth_radius,
                            "must be in [0, 8]");
   }
   return true;
@@ -220,7 +218,7 @@ bool FeatureOptions::Validate(std::string* error,
 Status ExtractFeatures(const FrameImages& images, const FeatureOptions& options,
                        std::vector<Keypoint>* keypoints, cv::Mat* descriptors) {
   std::string error;
-  if (!options.Validate(&error)) return InvalidArgument(error);
+  if (!options.Validate(&error)) return InvalidArgument("features." + error);
   if (images.gray.empty() || images.gray.type() != CV_8UC1 ||
       images.depth.size() != images.gray.size()) {
     return InvalidArgument(

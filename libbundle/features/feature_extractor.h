@@ -68,9 +68,9 @@ struct FeatureOptions {
   // part of the undistorted image that shows the sensor's pixels), pixels.
   int mask_margin = 8;
 
-  // Message names the key, e.g. "features.max_num_features = 0; must be > 0".
-  bool Validate(std::string* error,
-                const std::string& prefix = "features") const;
+  // The message names the key relative to this struct, e.g.
+  // "max_num_features = 0; must be > 0" (features.* in a config).
+  bool Validate(std::string* error) const;
 };
 
 // Detects, keeps the best keys with valid depth and describes them.

@@ -183,26 +183,24 @@ bool ParseHammingIndex(const std::string& name, HammingIndex* index) {
   return EnumFromName(kHammingIndexNames, name, index);
 }
 
-bool MatchingOptions::Validate(std::string* error,
-                               const std::string& prefix) const {
-  const std::string p = prefix + ".";
+bool MatchingOptions::Validate(std::string* error) const {
   if (!(ratio > 0.0 && ratio <= 1.0)) {
-    return ValidationError(error, p + "ratio", ratio, "must be in (0, 1]");
+    return ValidationError(error, "ratio", ratio, "must be in (0, 1]");
   }
   if (max_num_matches <= 0) {
-    return ValidationError(error, p + "max_num_matches", max_num_matches,
+    return ValidationError(error, "max_num_matches", max_num_matches,
                            "must be > 0");
   }
   if (lsh_table_number < 1) {
-    return ValidationError(error, p + "lsh_table_number", lsh_table_number,
+    return ValidationError(error, "lsh_table_number", lsh_table_number,
                            "must be >= 1");
   }
   if (lsh_key_size < 1 || lsh_key_size > 32) {
-    return ValidationError(error, p + "lsh_key_size", lsh_key_size,
+    return ValidationError(error, "lsh_key_size", lsh_key_size,
                            "must be in [1, 32]");
   }
   if (lsh_multi_probe_level < 0) {
-    return ValidationError(error, p + "lsh_multi_probe_level",
+    return ValidationError(error, "lsh_multi_probe_level",
                            lsh_multi_probe_level, "must be >= 0");
   }
   return true;
@@ -213,7 +211,7 @@ Status MatchDescriptors(const cv::Mat& descriptors_i,
                         const MatchingOptions& options,
                         std::vector<FeatureMatch>* matches) {
   std::string error;
-  if (!options.Validate(&error)) return InvalidArgument(error);
+  if (!options.Validate(&error)) return InvalidArgument("matching." + error);
   matches->clear();
   if (descriptors_i.empty() || descriptors_j.empty()) return Status::Ok();
   if (descriptors_i.type() != descriptors_j.type() ||

@@ -51,8 +51,9 @@ struct MatchingOptions {
   int lsh_key_size = 20;
   int lsh_multi_probe_level = 2;
 
-  bool Validate(std::string* error,
-                const std::string& prefix = "matching") const;
+  // The message names the key relative to this struct, e.g.
+  // "ratio = 1.5; must be in (0, 1]" (matching.* in a config).
+  bool Validate(std::string* error) const;
 };
 
 // A putative match between keypoint index_i of frame i and index_j of j.

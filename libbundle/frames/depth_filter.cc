@@ -142,43 +142,41 @@ void CountFarTaps(const float* row, const float* __restrict center, int width,
 
 }  // namespace
 
-bool DepthFilterOptions::Validate(std::string* error,
-                                  const std::string& prefix) const {
-  const std::string p = prefix + ".";
+bool DepthFilterOptions::Validate(std::string* error) const {
   if (!(min_depth >= 0.0) || !std::isfinite(min_depth)) {
-    return ValidationError(error, p + "min_depth", min_depth,
+    return ValidationError(error, "min_depth", min_depth,
                            "must be >= 0 and finite");
   }
   if (!(max_depth > min_depth) || !std::isfinite(max_depth)) {
     return ValidationError(
-        error, p + "max_depth", max_depth,
+        error, "max_depth", max_depth,
         "must be finite and > min_depth (" + std::to_string(min_depth) + ")");
   }
   if (bilateral) {
     if (!(bilateral_sigma_space > 0.0)) {
-      return ValidationError(error, p + "bilateral_sigma_space",
+      return ValidationError(error, "bilateral_sigma_space",
                              bilateral_sigma_space, "must be > 0");
     }
     if (!(bilateral_sigma_depth > 0.0)) {
-      return ValidationError(error, p + "bilateral_sigma_depth",
+      return ValidationError(error, "bilateral_sigma_depth",
                              bilateral_sigma_depth, "must be > 0");
     }
     if (bilateral_radius < 1 || bilateral_radius > 32) {
-      return ValidationError(error, p + "bilateral_radius", bilateral_radius,
+      return ValidationError(error, "bilateral_radius", bilateral_radius,
                              "must be in [1, 32]");
     }
   }
   if (erosion_radius < 0 || erosion_radius > 32) {
-    return ValidationError(error, p + "erosion_radius", erosion_radius,
+    return ValidationError(error, "erosion_radius", erosion_radius,
                            "must be in [0, 32]");
   }
   if (!(erosion_depth_threshold > 0.0)) {
-    return ValidationError(error, p + "erosion_depth_threshold",
+    return ValidationError(error, "erosion_depth_threshold",
                            erosion_depth_threshold, "must be > 0");
   }
   if (!(erosion_max_fraction >= 0.0 && erosion_max_fraction <= 1.0)) {
-    return ValidationError(error, p + "erosion_max_fraction",
-                           erosion_max_fraction, "must be in [0, 1]");
+    return ValidationError(error, "erosion_max_fraction", erosion_max_fraction,
+                           "must be in [0, 1]");
   }
   return true;
 }

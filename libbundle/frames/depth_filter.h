@@ -41,10 +41,10 @@ struct DepthFilterOptions {
   double erosion_depth_threshold = 0.05;  // metres
   double erosion_max_fraction = 0.3;      // of the window, in [0, 1]
 
-  // Message names the key under `prefix`, e.g.
-  // "frames.depth.min_depth = -1; must be >= 0".
-  bool Validate(std::string* error,
-                const std::string& prefix = "frames.depth") const;
+  // The message names the key relative to this struct, e.g.
+  // "min_depth = -1; must be >= 0 and finite" (frames.depth.min_depth or
+  // tracking.depth.min_depth once the owner adds its prefix).
+  bool Validate(std::string* error) const;
 };
 
 // Whether a depth value is valid under the policy above.

@@ -64,39 +64,36 @@ bool SampleDepthAt(const DenseFrame& dense, double u, double v, double max_jump,
 
 }  // namespace
 
-bool DepthTimingOptions::Validate(std::string* error,
-                                  const std::string& prefix) const {
-  const std::string p = prefix + ".";
+bool DepthTimingOptions::Validate(std::string* error) const {
   if (!(max_offset_s > 0.0) || !std::isfinite(max_offset_s)) {
-    return ValidationError(error, p + "max_offset_s", max_offset_s,
+    return ValidationError(error, "max_offset_s", max_offset_s,
                            "must be > 0 and finite");
   }
   if (!(min_offset_s >= 0.0) || !(min_offset_s < max_offset_s)) {
-    return ValidationError(error, p + "min_offset_s", min_offset_s,
+    return ValidationError(error, "min_offset_s", min_offset_s,
                            "must be >= 0 and < max_offset_s (" +
                                std::to_string(max_offset_s) + ")");
   }
   if (!(max_neighbor_dt_s > 0.0) || !std::isfinite(max_neighbor_dt_s)) {
-    return ValidationError(error, p + "max_neighbor_dt_s", max_neighbor_dt_s,
+    return ValidationError(error, "max_neighbor_dt_s", max_neighbor_dt_s,
                            "must be > 0 and finite");
   }
   if (!(max_depth_jump >= 0.0) || !std::isfinite(max_depth_jump)) {
-    return ValidationError(error, p + "max_depth_jump", max_depth_jump,
+    return ValidationError(error, "max_depth_jump", max_depth_jump,
                            "must be >= 0 and finite");
   }
   if (!(min_ray_normal_cos >= 0.0 && min_ray_normal_cos <= 1.0)) {
-    return ValidationError(error, p + "min_ray_normal_cos", min_ray_normal_cos,
+    return ValidationError(error, "min_ray_normal_cos", min_ray_normal_cos,
                            "must be in [0, 1]");
   }
   if (!(std::abs(offset_correction_s) < max_offset_s)) {
-    return ValidationError(error, p + "offset_correction_s",
-                           offset_correction_s,
+    return ValidationError(error, "offset_correction_s", offset_correction_s,
                            "must be finite and within +-max_offset_s (" +
                                std::to_string(max_offset_s) + ")");
   }
   if (!(estimate_max_correction_s > 0.0) ||
       !(estimate_max_correction_s <= max_offset_s)) {
-    return ValidationError(error, p + "estimate_max_correction_s",
+    return ValidationError(error, "estimate_max_correction_s",
                            estimate_max_correction_s,
                            "must be > 0 and <= max_offset_s (" +
                                std::to_string(max_offset_s) + ")");
@@ -104,20 +101,20 @@ bool DepthTimingOptions::Validate(std::string* error,
   if (!(estimate_step_s > 0.0) ||
       !(estimate_max_correction_s / estimate_step_s >= 1.0 &&
         estimate_max_correction_s / estimate_step_s <= 100.0)) {
-    return ValidationError(error, p + "estimate_step_s", estimate_step_s,
+    return ValidationError(error, "estimate_step_s", estimate_step_s,
                            "must be > 0 and give 1 to 100 steps each side "
                            "of estimate_max_correction_s (" +
                                std::to_string(estimate_max_correction_s) + ")");
   }
   if (!(estimate_min_correction_s >= 0.0) ||
       !(estimate_min_correction_s < estimate_max_correction_s)) {
-    return ValidationError(error, p + "estimate_min_correction_s",
+    return ValidationError(error, "estimate_min_correction_s",
                            estimate_min_correction_s,
                            "must be >= 0 and < estimate_max_correction_s (" +
                                std::to_string(estimate_max_correction_s) + ")");
   }
   if (estimate_pilot_chunks < 1) {
-    return ValidationError(error, p + "estimate_pilot_chunks",
+    return ValidationError(error, "estimate_pilot_chunks",
                            estimate_pilot_chunks, "must be >= 1");
   }
   return true;

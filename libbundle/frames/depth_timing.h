@@ -90,10 +90,10 @@ struct DepthTimingOptions {
   // spread), was up to 1.4 ms on hand-held synthetic sequences.
   double estimate_min_correction_s = 0.002;
 
-  // Message names the key, e.g.
-  // "frames.depth_timing.max_offset_s = -1; must be > 0 and finite".
-  bool Validate(std::string* error,
-                const std::string& prefix = "frames.depth_timing") const;
+  // The message names the key relative to this struct, e.g.
+  // "max_offset_s = -1; must be > 0 and finite" (frames.depth_timing.* in a
+  // config).
+  bool Validate(std::string* error) const;
 };
 
 // The corrected depth-minus-colour offset of `frame`, seconds:

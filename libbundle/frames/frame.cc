@@ -59,31 +59,33 @@ std::string SizeString(const cv::Mat& m) {
 
 }  // namespace
 
-bool DenseCacheOptions::Validate(std::string* error,
-                                 const std::string& prefix) const {
-  const std::string p = prefix + ".";
-  if (width < 3)
-    return ValidationError(error, p + "width", width, "must be >= 3");
+bool DenseCacheOptions::Validate(std::string* error) const {
+  if (width < 3) return ValidationError(error, "width", width, "must be >= 3");
   if (height < 3)
-    return ValidationError(error, p + "height", height, "must be >= 3");
+    return ValidationError(error, "height", height, "must be >= 3");
   if (!(intensity_blur_sigma >= 0.0) || !std::isfinite(intensity_blur_sigma)) {
-    return ValidationError(error, p + "intensity_blur_sigma",
-                           intensity_blur_sigma, "must be >= 0 and finite");
+    return ValidationError(error, "intensity_blur_sigma", intensity_blur_sigma,
+                           "must be >= 0 and finite");
   }
   if (!(max_normal_depth_jump > 0.0)) {
-    return ValidationError(error, p + "max_normal_depth_jump",
+    return ValidationError(error, "max_normal_depth_jump",
                            max_normal_depth_jump, "must be > 0");
   }
   return true;
 }
 
-bool FrameOptions::Validate(std::string* error,
-                            const std::string& prefix) const {
-  if (!depth.Validate(error, prefix + ".depth")) return false;
-  if (!dense.Validate(error, prefix + ".dense")) return false;
-  if (!depth_timing.Validate(error, prefix + ".depth_timing")) return false;
+bool FrameOptions::Validate(std::string* error) const {
+  std::string child_error;
+  if (!ValidateChild(depth.Validate(&child_error), "depth.", child_error,
+                     error) ||
+      !ValidateChild(dense.Validate(&child_error), "dense.", child_error,
+                     error) ||
+      !ValidateChild(depth_timing.Validate(&child_error), "depth_timing.",
+                     child_error, error)) {
+    return false;
+  }
   if (pyramid_levels < 1 || pyramid_levels > 8) {
-    return ValidationError(error, prefix + ".pyramid_levels", pyramid_levels,
+    return ValidationError(error, "pyramid_levels", pyramid_levels,
                            "must be in [1, 8]");
   }
   return true;
@@ -94,7 +96,7 @@ StatusOr<FrameImages> PreprocessFrame(const cv::Mat& color,
                                       const CameraIntrinsics& camera,
                                       const FrameOptions& options) {
   std::string error;
-  if (!options.Validate(&error)) return InvalidArgument(error);
+  if (!options.Validate(&error)) return InvalidArgument("frames." + error);
   if (!camera.Validate(&error)) return InvalidArgument(error);
   if (color.empty() || color.type() != CV_8UC3) {
     return DataError("colour image must be CV_8UC3 (8-bit BGR), got type " +

@@ -43,8 +43,9 @@ struct DenseCacheOptions {
   // this fraction of the depth (a discontinuity at this resolution).
   double max_normal_depth_jump = 0.1;  // metres per metre of depth
 
-  bool Validate(std::string* error,
-                const std::string& prefix = "frames.dense") const;
+  // The message names the key relative to this struct, e.g.
+  // "width = 0; must be >= 3" (frames.dense.width in a config).
+  bool Validate(std::string* error) const;
 };
 
 struct FrameOptions {
@@ -68,9 +69,10 @@ struct FrameOptions {
   // Threads for the per-pixel loops (<= 0: all). Results do not depend on it.
   int num_threads = 0;
 
-  // Checks every field and the children's; the message names the key, e.g.
-  // "frames.dense.width = 0; must be > 0".
-  bool Validate(std::string* error, const std::string& prefix = "frames") const;
+  // Checks every field and the children's; the message names the key
+  // relative to this struct, e.g. "dense.width = 0; must be >= 3" (the owner,
+  // e.g. FrontEndOptions, puts "frames." in front: ValidateChild).
+  bool Validate(std::string* error) const;
 };
 
 // A keypoint of the undistorted full-resolution image, lifted to 3-D.

@@ -7,6 +7,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "libbundle/util/timer.h"
+#include "libbundle/util/validation.h"
 
 namespace bundle {
 
@@ -23,7 +24,11 @@ bool TrackerOptions::Validate(std::string* error) const {
     if (error != nullptr) *error = message;
     return false;
   };
-  if (!depth.Validate(error, "tracking.depth")) return false;
+  std::string child_error;
+  if (!ValidateChild(depth.Validate(&child_error), "tracking.depth.",
+                     child_error, error)) {
+    return false;
+  }
   if (!icp.Validate(error, "tracking.icp")) return false;
   if (!tsdf.Validate(error)) return false;
   if (!raycast.Validate(error)) {

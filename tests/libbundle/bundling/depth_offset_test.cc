@@ -104,27 +104,19 @@ TEST(DepthTimingOptions, EstimateKeysAreValidated) {
   EXPECT_TRUE(options.Validate(&error)) << error;
   options.estimate_step_s = 0.0;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.estimate_step_s = 0"),
-            std::string::npos)
-      << error;
+  EXPECT_EQ(error.rfind("estimate_step_s = 0", 0), 0u) << error;
   options = DepthTimingOptions();
   options.offset_correction_s = 0.06;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.offset_correction_s"),
-            std::string::npos)
-      << error;
+  EXPECT_EQ(error.rfind("offset_correction_s", 0), 0u) << error;
   options = DepthTimingOptions();
   options.estimate_min_correction_s = 0.03;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.estimate_min_correction_s"),
-            std::string::npos)
-      << error;
+  EXPECT_EQ(error.rfind("estimate_min_correction_s", 0), 0u) << error;
   options = DepthTimingOptions();
   options.estimate_pilot_chunks = 0;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.estimate_pilot_chunks = 0"),
-            std::string::npos)
-      << error;
+  EXPECT_EQ(error.rfind("estimate_pilot_chunks = 0", 0), 0u) << error;
 }
 
 // Hand-held motion at 320x240 with Kinect noise, depth truly `true_offset`

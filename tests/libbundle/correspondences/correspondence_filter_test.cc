@@ -67,16 +67,37 @@ TEST(FilterOptions, DefaultsAreBundleFusionsAndValidateNamesTheKey) {
   EXPECT_TRUE(options.Validate(&error));
   options.kabsch_max_residual = -1;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error, "filters.kabsch_max_residual = -1; must be > 0");
+  EXPECT_EQ(error, "kabsch_max_residual = -1; must be > 0");
   options.kabsch_max_residual = 0.02;
   options.dense_max_free_space_fraction = 1.5;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error,
-            "filters.dense_max_free_space_fraction = 1.5; must be in [0, 1]");
+  EXPECT_EQ(error, "dense_max_free_space_fraction = 1.5; must be in [0, 1]");
   FrontEndOptions front_end;
   front_end.matching.max_num_matches = 0;
   EXPECT_FALSE(front_end.Validate(&error));
   EXPECT_EQ(error, "matching.max_num_matches = 0; must be > 0");
+  // The front end names each child's keys under the child's config section.
+  front_end = FrontEndOptions();
+  front_end.filters.kabsch_max_residual = -1;
+  EXPECT_FALSE(front_end.Validate(&error));
+  EXPECT_EQ(error, "filters.kabsch_max_residual = -1; must be > 0");
+  front_end = FrontEndOptions();
+  front_end.features.max_num_features = 0;
+  EXPECT_FALSE(front_end.Validate(&error));
+  EXPECT_EQ(error, "features.max_num_features = 0; must be > 0");
+  front_end = FrontEndOptions();
+  front_end.frames.dense.width = 0;
+  EXPECT_FALSE(front_end.Validate(&error));
+  EXPECT_EQ(error, "frames.dense.width = 0; must be >= 3");
+  front_end = FrontEndOptions();
+  front_end.frames.depth.bilateral_radius = 40;
+  EXPECT_FALSE(front_end.Validate(&error));
+  EXPECT_EQ(error, "frames.depth.bilateral_radius = 40; must be in [1, 32]");
+  front_end = FrontEndOptions();
+  front_end.frames.depth_timing.max_offset_s = -1.0;
+  EXPECT_FALSE(front_end.Validate(&error));
+  EXPECT_EQ(error,
+            "frames.depth_timing.max_offset_s = -1; must be > 0 and finite");
 }
 
 TEST(KabschRansac, RecoversThePoseDespiteOutliers) {

@@ -45,17 +45,16 @@ TEST(FeatureOptions, ValidateNamesTheKey) {
   EXPECT_TRUE(options.Validate(&error));
   options.max_num_features = 0;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error, "features.max_num_features = 0; must be > 0");
+  EXPECT_EQ(error, "max_num_features = 0; must be > 0");
   options = FeatureOptions();
   options.sift_first_octave = 1;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error,
-            "features.sift_first_octave = 1; must be -1 (doubled image) or 0");
+  EXPECT_EQ(error, "sift_first_octave = 1; must be -1 (doubled image) or 0");
   options = FeatureOptions();
   options.sift_oversample = 0.5;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error,
-            "features.sift_oversample = 0.5; must be 0 (describe every key) or "
+            "sift_oversample = 0.5; must be 0 (describe every key) or "
             ">= 1");
   options.sift_oversample = 0.0;
   EXPECT_TRUE(options.Validate(&error));
@@ -231,7 +230,7 @@ TEST(FeatureMatcher, BadInputIsAnError) {
   options.ratio = 1.5;
   std::string error;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error, "matching.ratio = 1.5; must be in (0, 1]");
+  EXPECT_EQ(error, "ratio = 1.5; must be in (0, 1]");
 }
 
 }  // namespace

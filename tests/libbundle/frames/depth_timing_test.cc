@@ -237,27 +237,23 @@ TEST(DepthTimingOptions, ValidateNamesTheKey) {
   DepthTimingOptions options;
   options.max_offset_s = -1.0;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error,
-            "frames.depth_timing.max_offset_s = -1; must be > 0 and finite");
+  EXPECT_EQ(error, "max_offset_s = -1; must be > 0 and finite");
   options = DepthTimingOptions();
   options.min_offset_s = 0.1;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.min_offset_s = 0.1"),
-            std::string::npos);
+  EXPECT_EQ(error.rfind("min_offset_s = 0.1", 0), 0u) << error;
   options = DepthTimingOptions();
   options.max_neighbor_dt_s = 0.0;
-  EXPECT_FALSE(options.Validate(&error, "x"));
-  EXPECT_NE(error.find("x.max_neighbor_dt_s = 0"), std::string::npos);
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error.rfind("max_neighbor_dt_s = 0", 0), 0u) << error;
   options = DepthTimingOptions();
   options.max_depth_jump = -0.1;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.max_depth_jump"),
-            std::string::npos);
+  EXPECT_EQ(error.rfind("max_depth_jump", 0), 0u) << error;
   options = DepthTimingOptions();
   options.min_ray_normal_cos = 1.5;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth_timing.min_ray_normal_cos = 1.5"),
-            std::string::npos);
+  EXPECT_EQ(error.rfind("min_ray_normal_cos = 1.5", 0), 0u) << error;
 }
 
 // The synthetic room at 320x240 without noise, the depth rendered 15 ms

@@ -253,12 +253,11 @@ TEST(FrameOptions, ValidateNamesTheKey) {
   EXPECT_TRUE(options.Validate(&error)) << error;
   options.dense.width = 0;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error, "frames.dense.width = 0; must be >= 3");
+  EXPECT_EQ(error, "dense.width = 0; must be >= 3");
   options = FrameOptions();
   options.depth.max_depth = 0.05;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_NE(error.find("frames.depth.max_depth = 0.05"), std::string::npos)
-      << error;
+  EXPECT_EQ(error.rfind("depth.max_depth = 0.05", 0), 0u) << error;
 }
 
 TEST(Frame, PreprocessRejectsBadInput) {

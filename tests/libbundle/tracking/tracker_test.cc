@@ -148,6 +148,10 @@ TEST(Tracker, ValidateNamesTheKey) {
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "tracking.icp.max_distance = 0; must be > 0");
   options = TrackerOptions();
+  options.depth.bilateral_radius = 40;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error, "tracking.depth.bilateral_radius = 40; must be in [1, 32]");
+  options = TrackerOptions();
   options.max_translation = -1;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "tracking.max_translation = -1; must be > 0");
