@@ -175,11 +175,14 @@ bool BundlingOptions::Validate(std::string* error) const {
       !Positive(icp_verify_max_translation,
                 "bundling.icp_verify_max_translation", error) ||
       !Positive(icp_verify_max_rotation_deg,
-                "bundling.icp_verify_max_rotation_deg", error) ||
-      !icp.Validate(error, "bundling.icp")) {
+                "bundling.icp_verify_max_rotation_deg", error)) {
     return false;
   }
   std::string level_error;
+  if (!ValidateChild(icp.Validate(&level_error), "bundling.icp.", level_error,
+                     error)) {
+    return false;
+  }
   if (!ValidateChild(local.Validate(&level_error), "local.", level_error,
                      error) ||
       !ValidateChild(global.Validate(&level_error), "global.", level_error,

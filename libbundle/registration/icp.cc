@@ -44,7 +44,7 @@ IcpSummary Failed(IcpTermination termination, const std::string& why,
 Status CheckFrames(const IcpFrame& source, const IcpFrame& target,
                    const IcpOptions& options) {
   std::string error;
-  if (!options.Validate(&error)) return InvalidArgument(error);
+  if (!options.Validate(&error)) return InvalidArgument("icp." + error);
   const int num_levels = options.num_levels;
   if (static_cast<int>(source.levels.size()) != num_levels ||
       static_cast<int>(target.levels.size()) != num_levels) {
@@ -153,7 +153,7 @@ StatusOr<IcpSummary> AlignPointClouds(const IcpPointCloud& source,
   one.association = IcpAssociation::kNearestNeighbor;
   one.color_weight = 0;
   std::string error;
-  if (!one.Validate(&error)) return InvalidArgument(error);
+  if (!one.Validate(&error)) return InvalidArgument("icp." + error);
   if (source.points.empty() || target.points.empty()) {
     return InvalidArgument("point clouds must not be empty");
   }

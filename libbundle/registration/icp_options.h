@@ -137,8 +137,10 @@ struct IcpOptions {
   // result does not depend on it.
   int num_threads = 0;
 
-  // The message names the key, e.g. "icp.max_distance = -1; must be > 0".
-  bool Validate(std::string* error, const std::string& prefix = "icp") const;
+  // The message names the key relative to this struct, e.g.
+  // "max_distance = -1; must be > 0"; the owner puts its prefix in front
+  // (ValidateChild: "tracking.icp.", "bundling.icp.").
+  bool Validate(std::string* error) const;
 };
 
 }  // namespace bundle

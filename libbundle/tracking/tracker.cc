@@ -29,7 +29,10 @@ bool TrackerOptions::Validate(std::string* error) const {
                      child_error, error)) {
     return false;
   }
-  if (!icp.Validate(error, "tracking.icp")) return false;
+  if (!ValidateChild(icp.Validate(&child_error), "tracking.icp.", child_error,
+                     error)) {
+    return false;
+  }
   if (!tsdf.Validate(error)) return false;
   if (!raycast.Validate(error)) {
     // RaycastOptions names its keys "raycast.<field>"; here they are

@@ -94,7 +94,7 @@ TEST_F(TrackCli, BadKeysExitTwoNamingTheKeyBeforeAnyWork) {
                 "tracking.raycast.min_weight = 0; must be > 0"},
            Case{"--set tracking.icp.iterations_per_level=[3]",
                 "tracking.icp.iterations_per_level.size() = 1; must equal "
-                "tracking.icp.num_levels = 3"},
+                "num_levels = 3"},
            Case{"--method fast", "--method = 'fast'; must be one of icp"},
        }) {
     const testing::CommandResult r = Track("bad", c.arguments);

@@ -146,6 +146,15 @@ TEST(BundlingOptions, MessagesNameTheKey) {
   options.front_end.filters.min_num_matches = 0;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_NE(error.find("filters."), std::string::npos) << error;
+
+  options = BundlingOptions();
+  options.icp.max_distance = -1;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error, "bundling.icp.max_distance = -1; must be > 0");
+  options = BundlingOptions();
+  options.front_end.frames.depth.bilateral_radius = 40;
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error, "frames.depth.bilateral_radius = 40; must be in [1, 32]");
 }
 
 }  // namespace

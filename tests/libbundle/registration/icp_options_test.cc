@@ -13,25 +13,23 @@ TEST(IcpOptions, ValidateNamesTheKey) {
   EXPECT_TRUE(options.Validate(&error)) << error;
   options.max_distance = -1;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error, "icp.max_distance = -1; must be > 0");
+  EXPECT_EQ(error, "max_distance = -1; must be > 0");
   options = IcpOptions();
   options.iterations_per_level = {10, 5};
-  EXPECT_FALSE(options.Validate(&error, "tracking.icp"));
+  EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error,
-            "tracking.icp.iterations_per_level.size() = 2; must equal "
-            "tracking.icp.num_levels = 3");
+            "iterations_per_level.size() = 2; must equal num_levels = 3");
   options = IcpOptions();
   options.metric = IcpMetric::kPointToPoint;
   options.color_weight = 0.01;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error,
-            "icp.color_weight = 0.01; needs icp.metric point_to_plane or "
+            "color_weight = 0.01; needs metric point_to_plane or "
             "symmetric, not point_to_point");
   options = IcpOptions();
   options.median_rejection_factor = 0.5;
   EXPECT_FALSE(options.Validate(&error));
-  EXPECT_EQ(error,
-            "icp.median_rejection_factor = 0.5; must be 0 (off) or >= 1");
+  EXPECT_EQ(error, "median_rejection_factor = 0.5; must be 0 (off) or >= 1");
 }
 
 TEST(IcpOptions, NamesRoundTrip) {

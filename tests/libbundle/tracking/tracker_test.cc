@@ -148,6 +148,12 @@ TEST(Tracker, ValidateNamesTheKey) {
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "tracking.icp.max_distance = 0; must be > 0");
   options = TrackerOptions();
+  options.icp.iterations_per_level = {10, 5};
+  EXPECT_FALSE(options.Validate(&error));
+  EXPECT_EQ(error,
+            "tracking.icp.iterations_per_level.size() = 2; must equal "
+            "num_levels = 3");
+  options = TrackerOptions();
   options.depth.bilateral_radius = 40;
   EXPECT_FALSE(options.Validate(&error));
   EXPECT_EQ(error, "tracking.depth.bilateral_radius = 40; must be in [1, 32]");
